@@ -21,12 +21,13 @@ static PAD_DISC_CONTACT: ComponentSpec = ComponentSpec {
           slope mu·R_eff·N/w_reg for |w_rel| ≪ w_reg, Coulomb beyond; no exact sticking). It brakes the \
           rotor and loads the support: `rotor.tau = tau`, `support.tau = −tau` (the component's \
           flange torques; the rotor receives −tau). The friction does no work on the normal direction \
-          (tangential pad drag is not modelled here).",
+          (tangential pad drag is not modelled here). The optional signal output `n` carries N.",
     ports: &[
         port("pad", TRANS, "pad (friction material side), normal direction"),
         port("disc", TRANS, "disc surface, normal direction"),
         port("rotor", ROT, "rotating disc"),
         port("support", ROT, "non-rotating side taking the brake torque (caliper bracket, or ground)"),
+        optional_port("n", SIG_OUT, "the normal force N [N] as a signal (e.g. for the pad's abutment friction)"),
     ],
     params: &[
         real("k", Dimension::STIFFNESS, Required, "pad normal contact stiffness"),
@@ -67,6 +68,9 @@ impl Component for PadDiscContact {
         );
         s.eq(s.through("rotor"), tau);
         s.eq(s.through("support"), -tau);
+        if s.connected("n") {
+            s.eq(s.signal("n"), n);
+        }
         Ok(())
     }
 }

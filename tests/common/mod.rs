@@ -6,10 +6,13 @@
 //! - [`Csv`]: a reader for reference and result CSVs;
 //! - [`shared_dir`] / [`msl_reference_dir`]: where `../shared` is, if anywhere;
 //! - [`simulate_file`] / [`simulate_on_reference_grid`]: run a model file
-//!   through the library API, the way `kirchhoff simulate` does.
+//!   through the library API, the way `kirchhoff simulate` does;
+//! - [`brake`]: modes at a transient's state and brake-torque statistics.
 
 // Each test binary uses a different part of this module.
 #![allow(dead_code)]
+
+pub mod brake;
 
 use std::path::{Path, PathBuf};
 

@@ -1,0 +1,98 @@
+//! Helpers of the brake-model tests: load a model with parameter overrides,
+//! simulate it through the library API, linearise at the state the transient
+//! reaches, and the brake-torque statistics of the liette2009 tables.
+
+use kirchhoff::analysis::{linearize, modes};
+use kirchhoff::cli::SimulationResult;
+use kirchhoff::flatten::Dae;
+use kirchhoff::netlist::Model;
+
+use super::{simulate_loaded, workspace_path};
+
+/// A model file under the workspace, flattened, with `overrides` applied to
+/// its parameters (model parameters or `component.param`, SI values).
+pub fn load_with(relative: &str, overrides: &[(&str, f64)]) -> (Model, Dae) {
+    let path = workspace_path(relative);
+    let (m, mut dae) = kirchhoff::cli::load(&path)
+        .unwrap_or_else(|e| panic!("{relative} loads and flattens: {e}"));
+    let o: Vec<(String, f64)> = overrides.iter().map(|(n, v)| (n.to_string(), *v)).collect();
+    dae.set_params(&o)
+        .unwrap_or_else(|e| panic!("{relative}: parameters {overrides:?} exist: {e}"));
+    (m, dae)
+}
+
+/// Simulate a loaded model to `t_end` with 1 ms output, keeping `vars`.
+pub fn simulate_to(
+    relative: &str,
+    m: &Model,
+    dae: &Dae,
+    t_end: f64,
+    vars: &[&str],
+) -> SimulationResult {
+    simulate_loaded(
+        &workspace_path(relative),
+        m,
+        dae,
+        Some(t_end),
+        Some(1e-3),
+        Some(vars),
+    )
+    .unwrap_or_else(|e| panic!("{relative} simulates to {t_end} s: {e}"))
+}
+
+/// Eigenvalues of the model linearised at the state its transient reaches at
+/// `t_at`, as (natural frequency |λ|/2π in Hz, damping ratio, is it real),
+/// those with |λ|/2π in `band`, ascending. |λ|/2π is what eigenvalue tables
+/// (AMESim's, MATLAB's `damp`) list for every eigenvalue, real ones included.
+pub fn modes_at(
+    relative: &str,
+    overrides: &[(&str, f64)],
+    t_at: f64,
+    band: std::ops::Range<f64>,
+) -> Vec<(f64, f64, bool)> {
+    let (m, dae) = load_with(relative, overrides);
+    let r = simulate_to(relative, &m, &dae, t_at, &[]);
+    let mut regs = vec![0.0; dae.scratch_len().max(1)];
+    let live = dae.relations_now(t_at, &r.final_state, &r.final_p, &mut regs);
+    let lin = linearize(&dae, t_at, &r.final_state, &r.final_p, Some(&live))
+        .unwrap_or_else(|e| panic!("{relative} linearises at t = {t_at}: {e}"));
+    let mut f: Vec<(f64, f64, bool)> = modes(&lin)
+        .expect("eigenvalues")
+        .iter()
+        .map(|m| {
+            (
+                m.re.hypot(m.im) / (2.0 * std::f64::consts::PI),
+                m.damping_ratio,
+                m.im == 0.0,
+            )
+        })
+        .filter(|(f, _, _)| band.contains(f))
+        .collect();
+    f.sort_by(|a, b| a.0.total_cmp(&b.0));
+    f
+}
+
+/// Mean and peak-to-peak of a signal over `t_from..=t_to` (sample statistics
+/// on the 1 ms output grid, as the thesis's MATLAB script did).
+pub fn mean_and_p2p(r: &SimulationResult, values: &[f64], t_from: f64, t_to: f64) -> (f64, f64) {
+    let w: Vec<f64> = r
+        .time
+        .iter()
+        .zip(values)
+        .filter(|(t, _)| (t_from..=t_to).contains(*t))
+        .map(|(_, v)| *v)
+        .collect();
+    assert!(w.len() > 10, "window {t_from}..{t_to} s has samples");
+    let max = w.iter().cloned().fold(f64::MIN, f64::max);
+    let min = w.iter().cloned().fold(f64::MAX, f64::min);
+    (w.iter().sum::<f64>() / w.len() as f64, max - min)
+}
+
+/// The sum of two output columns (the brake torque of two pads).
+pub fn column_sum(r: &SimulationResult, a: &str, b: &str) -> Vec<f64> {
+    let (ca, cb) = (
+        r.column(a).unwrap_or_else(|| panic!("output {a}")),
+        r.column(b).unwrap_or_else(|| panic!("output {b}")),
+    );
+    ca.iter().zip(cb).map(|(x, y)| x + y).collect()
+}

@@ -247,3 +247,26 @@ fn three_tier_sensitivity_tables() {
         "Table 7: a higher piston stiffness generated a higher BTV"
     );
 }
+
+#[test]
+fn the_tutorial_variant_does_what_the_guide_says() {
+    // docs/guide.md §15: a 0.9 m hose and a 0.1 L accumulator on the liette caliper
+    const MODEL: &str = "models/examples/caliper_tutorial.json";
+    let (_, pp_base) = torque(BASE, &[], T_SETTLED, 1.0);
+    let (_, pp_long_hose) = torque(BASE, &[("L_hose", 0.9)], T_SETTLED, 1.0);
+    let (_, pp) = torque(MODEL, &[], T_SETTLED, 1.0);
+    assert!(
+        pp < 0.6 * pp_base && pp < pp_long_hose,
+        "the accumulator brings the torque variation well below the base's and the long hose's: {pp} vs {pp_base} and {pp_long_hose} N·m"
+    );
+    let m = modes_at(MODEL, &[], 1.0, 0.5..40.0);
+    assert!(
+        m.iter().all(|(_, _, real)| *real),
+        "no oscillatory mode below 40 Hz is left with the gas bag: {m:?}"
+    );
+    let (base_rise, rise) = (rise_time(BASE, 1.0), rise_time(MODEL, 1.0));
+    assert!(
+        matches!((base_rise, rise), (Some(b), Some(r)) if r > b + 0.03 && r < 0.5),
+        "the small accumulator delays the pressure build-up a little: 90 % at {base_rise:?} s without, {rise:?} s with"
+    );
+}

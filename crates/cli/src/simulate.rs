@@ -566,9 +566,13 @@ fn to_json(dae: &Dae, r: &SimulationResult) -> String {
     let s = &r.stats;
     serde_json::json!({
         "time": r.time, "vars": vars, "units": units,
-        "stats": {"steps": s.steps, "rejected_steps": s.rejected_steps, "rhs_evals": s.rhs_evals,
+        "stats": {"steps": s.steps, "rejected_steps": s.rejected_steps,
+                  "error_test_failures": s.error_test_failures,
+                  "nonlinear_failures": s.nonlinear_failures,
+                  "newton_iterations": s.newton_iterations, "rhs_evals": s.rhs_evals,
                   "jacobian_evals": s.jacobian_evals, "lu_factorisations": s.lu_factorisations,
-                  "events": s.events, "wall_time_s": s.wall_time.as_secs_f64()}
+                  "events": s.events, "restarts": s.restarts,
+                  "wall_time_s": s.wall_time.as_secs_f64()}
     })
     .to_string()
 }

@@ -3,75 +3,26 @@
 //! transient reaches after the pressure ramp → modes; brake-torque variation
 //! from the simulated T(t) = tau_in + tau_out.
 
-use std::path::Path;
+mod common;
 
-use kirchhoff::analysis::{linearize, modes};
-use kirchhoff::cli::simulate::{setup, SimulateArgs};
-use kirchhoff::cli::{run_simulation, SimulationResult};
+use common::brake::{column_sum, load_with, mean_and_p2p, modes_at, simulate_to};
 
 const MODEL: &str = "models/brakes/liette_caliper.json";
 /// After the 50 ms delay and the 200 ms ramp: the vibratory part of T(t).
 const T_SETTLED: f64 = 0.4;
 
-fn load(overrides: &[(&str, f64)]) -> (kirchhoff::netlist::Model, kirchhoff::flatten::Dae) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(MODEL);
-    let (m, mut dae) = kirchhoff::cli::load(&path).expect("model loads");
-    let o: Vec<(String, f64)> = overrides.iter().map(|(n, v)| (n.to_string(), *v)).collect();
-    dae.set_params(&o).expect("parameters exist");
-    (m, dae)
-}
-
-fn simulate(
-    m: &kirchhoff::netlist::Model,
-    dae: &kirchhoff::flatten::Dae,
-    t_end: f64,
-    vars: &[&str],
-) -> SimulationResult {
-    let args = SimulateArgs {
-        model: MODEL.into(),
-        t_end: Some(t_end.to_string()),
-        output_interval: Some("1e-3".into()),
-        out: None,
-        vars: Some(vars.iter().map(|s| s.to_string()).collect()),
-        set: Vec::new(),
-        rtol: None,
-        atol: None,
-        initial: None,
-        solver: None,
-        stats: false,
-        plot: None,
-    };
-    let s = setup(m, dae, &args).expect("simulation setup");
-    run_simulation(dae, &s).expect("simulation runs")
-}
-
 /// The modes below 40 Hz (the next one, the hard line's, is at ~120 Hz) of the
-/// model linearised at t = T_SETTLED, as
-/// (natural frequency |λ|/2π in Hz, damping ratio), ascending; the rotor's
-/// zero eigenvalue and its 0.06 Hz DTV-reaction mode (< 0.5 Hz) are left out.
-/// |λ|/2π is the undamped natural frequency that eigenvalue tables (AMESim's,
-/// MATLAB's `damp`) list for every eigenvalue, real ones included: the
-/// thesis's 1st mode is such a real (overdamped) eigenvalue here.
+/// model linearised at t = T_SETTLED, as (natural frequency |λ|/2π in Hz,
+/// damping ratio), ascending; the rotor's zero eigenvalue and its 0.06 Hz
+/// DTV-reaction mode (< 0.5 Hz) are left out. |λ|/2π is the undamped natural
+/// frequency that eigenvalue tables (AMESim's, MATLAB's `damp`) list for every
+/// eigenvalue, real ones included: the thesis's 1st mode is such a real
+/// (overdamped) eigenvalue here.
 fn low_modes(overrides: &[(&str, f64)]) -> Vec<(f64, f64)> {
-    let (m, dae) = load(overrides);
-    let r = simulate(&m, &dae, T_SETTLED, &[]);
-    let mut regs = vec![0.0; dae.scratch_len().max(1)];
-    let live = dae.relations_now(T_SETTLED, &r.final_state, &r.final_p, &mut regs);
-    let lin =
-        linearize(&dae, T_SETTLED, &r.final_state, &r.final_p, Some(&live)).expect("linearises");
-    let mut f: Vec<(f64, f64)> = modes(&lin)
-        .expect("modes")
-        .iter()
-        .map(|m| {
-            (
-                m.re.hypot(m.im) / (2.0 * std::f64::consts::PI),
-                m.damping_ratio,
-            )
-        })
-        .filter(|(f, _)| (0.5..40.0).contains(f))
-        .collect();
-    f.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
-    f
+    modes_at(MODEL, overrides, T_SETTLED, 0.5..40.0)
+        .into_iter()
+        .map(|(f, zeta, _)| (f, zeta))
+        .collect()
 }
 
 /// Natural frequencies (Hz) of the 1st (~4 Hz) and 2nd (~20 Hz) modes.
@@ -87,22 +38,11 @@ fn mode_pair(overrides: &[(&str, f64)]) -> (f64, f64) {
 
 /// Peak-to-peak and mean of the brake torque T = tau_in + tau_out after the ramp.
 fn torque_variation(overrides: &[(&str, f64)]) -> (f64, f64) {
-    let (m, dae) = load(overrides);
-    let r = simulate(&m, &dae, 1.0, &["contact_in.tau", "contact_out.tau"]);
-    let (a, b) = (
-        r.column("contact_in.tau").unwrap(),
-        r.column("contact_out.tau").unwrap(),
-    );
-    let t: Vec<f64> = r
-        .time
-        .iter()
-        .zip(a.iter().zip(b))
-        .filter(|(t, _)| **t >= T_SETTLED)
-        .map(|(_, (a, b))| a + b)
-        .collect();
-    let max = t.iter().cloned().fold(f64::MIN, f64::max);
-    let min = t.iter().cloned().fold(f64::MAX, f64::min);
-    (max - min, t.iter().sum::<f64>() / t.len() as f64)
+    let (m, dae) = load_with(MODEL, overrides);
+    let r = simulate_to(MODEL, &m, &dae, 1.0, &["contact_in.tau", "contact_out.tau"]);
+    let t = column_sum(&r, "contact_in.tau", "contact_out.tau");
+    let (mean, pp) = mean_and_p2p(&r, &t, T_SETTLED, 1.0);
+    (pp, mean)
 }
 
 #[test]

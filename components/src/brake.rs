@@ -111,6 +111,271 @@ impl Component for DiscRunout {
     }
 }
 
+// ---------------------------------------------------------------------------
+// brake.AnnularContact (rotor/stator friction interface over an annulus)
+// ---------------------------------------------------------------------------
+
+/// N/m³: the linear coefficient of a contact stress per unit compression.
+const STRESS_PER_LENGTH: Dimension = Dimension([-2, 1, -2, 0]);
+/// N/m⁴
+const STRESS_PER_LENGTH2: Dimension = Dimension([-3, 1, -2, 0]);
+/// N/m⁵
+const STRESS_PER_LENGTH3: Dimension = Dimension([-4, 1, -2, 0]);
+
+/// Rotor/stator friction interface over an annulus with a cubic contact stress (sinou2006, chevillot).
+pub struct AnnularContact;
+static ANNULAR_CONTACT: ComponentSpec = ComponentSpec {
+    type_name: "brake.AnnularContact",
+    summary: "Rotor/stator friction interface over the annulus Ri…Re: cubic contact stress of the local compression and Coulomb friction, integrated in closed form into the normal force, the tilting moments, the brake torque and the tangential friction forces (chevillot Appendix A).",
+    doc: "Frame: X is the axle (normal to the friction faces), the stator sits on the −X side of the rotor and \
+          the brake pressure pushes it in +X. `theta` is the small rotation about Z (bending in the X–Y plane, \
+          paired with a lateral `y`), `psi` the small rotation about Y (X–Z plane, paired with `z`), `phi` the \
+          rotation about +X. A face point at radius r and polar angle ϑ (measured about +X from +Z) sits at \
+          (y, z) = (−r·sinϑ, r·cosϑ), so small rotations move it axially by r·sinϑ·theta + r·cosϑ·psi and the \
+          local compression is sinou2006 eq. (5): \
+          `δ(r,ϑ) = d + r·sinϑ·a + r·cosϑ·b`, `d = stator_x − rotor_x − x_contact`, `a = theta_s − theta_r`, \
+          `b = psi_s − psi_r` (chevillot eq. A.3 writes −r·cosϑ·b: there theta is about Y, psi about Z and ϑ is measured from Y — the same physics relabelled). \
+          Normal stress (sinou eq. 3, chevillot eq. 1): `N = K1·δ + K2·δ² + K3·δ³` [Pa]; tangential stress \
+          `T = mu·N` (Coulomb, chevillot eqs. 2–3) along the slip. Permanent full contact is assumed, as in both \
+          papers (δ > 0 over the whole annulus, i.e. d > Re·√(a²+b²)); the polynomial is not cut at δ = 0. \
+          Integrals over dA = r·dr·dϑ, with `A_k = π(Re^k − Ri^k)` and `ρ² = a² + b²` (exact for the cubic law; \
+          they are chevillot eqs. A.4–A.9 in this frame and are checked against numerical quadrature in the unit tests): \
+          normal force `F_N = ∫N dA = K1·A2·d + K2·(A2·d² + A4/4·ρ²) + K3·(A2·d³ + 3A4/4·d·ρ²)`; \
+          tilting moments `M_theta = ∫N·r·sinϑ dA = a·B`, `M_psi = ∫N·r·cosϑ dA = b·B`, \
+          `B = K1·A4/4 + K2·A4/2·d + K3·(3A4/4·d² + A6/8·ρ²)`; \
+          brake torque `T_brake = mu·∫N·r dA = mu·(K1·2A3/3·d + K2·(2A3/3·d² + A5/5·ρ²) + K3·(2A3/3·d³ + 3A5/5·d·ρ²))`; \
+          friction force resultants `∫N·sinϑ dA = a·G`, `∫N·cosϑ dA = b·G`, \
+          `G = K1·A3/3 + K2·2A3/3·d + K3·(A3·d² + 3A5/20·ρ²)`. \
+          The normal part derives from the potential U = ∫Φ(δ) dA (Φ' = N), so the generalized forces on the \
+          bodies are −∂U/∂q: the stator is pushed in −X by F_N and tilted back by −M_theta, −M_psi, the rotor the \
+          opposite (pressing pushes the bodies apart, a relative tilt is restored). Through variables are the \
+          reactions on the component: `stator_x.f = F_N`, `rotor_x.f = −F_N`, `stator_theta.tau = M_theta`, \
+          `rotor_theta.tau = −M_theta`, `stator_psi.tau = M_psi`, `rotor_psi.tau = −M_psi`. \
+          Friction: slip speed of the rotor relative to the stator about +X, `w_rel = w_r − w_s` with \
+          `w_r = der(rotor_phi)` when that port is connected, else the prescribed spin `w_rotor` (the wheel \
+          turning at a constant speed, sinou's whirl model), and `w_s = der(stator_phi)` when connected, else 0; \
+          `σ = tanh(w_rel/w_reg)` regularises sign(w_rel). The traction on the stator is σ·mu·N along the \
+          circumferential direction e_ϑ = (−cosϑ, −sinϑ) (the rotor drags it along), on the rotor the opposite: \
+          torque on the stator about +X `tau = σ·T_brake` (`stator_phi.tau = −tau`, `rotor_phi.tau = tau`: the \
+          rotor is braked), tangential force on the stator `F_y = −σ·mu·b·G`, `F_z = −σ·mu·a·G` \
+          (`stator_y.f = −F_y`, `stator_z.f = −F_z`, `rotor_y.f = F_y`, `rotor_z.f = F_z`). These tangential \
+          resultants vanish for parallel faces; a relative tilt shifts the normal stress to one half of the \
+          annulus (sinou §3.1, its Fig. 9) and the friction of that half no longer cancels — the whirl coupling. \
+          Optional ports left unconnected receive nothing. `mu` is the effective coefficient of the \
+          equivalent single interface, mu_eq = 2·N_rotor·μ for a stack of N_rotor rotors (chevillot §2.2.3).",
+    ports: &[
+        port("stator_x", TRANS, "stator axial position (X)"),
+        port("stator_theta", ROT, "stator rotation about Z"),
+        port("stator_psi", ROT, "stator rotation about Y"),
+        port("rotor_x", TRANS, "rotor axial position (X)"),
+        port("rotor_theta", ROT, "rotor rotation about Z"),
+        port("rotor_psi", ROT, "rotor rotation about Y"),
+        optional_port("stator_y", TRANS, "stator lateral position (Y): receives the friction force F_y"),
+        optional_port("stator_z", TRANS, "stator lateral position (Z): receives the friction force F_z"),
+        optional_port("rotor_y", TRANS, "rotor lateral position (Y): receives −F_y"),
+        optional_port("rotor_z", TRANS, "rotor lateral position (Z): receives −F_z"),
+        optional_port("stator_phi", ROT, "stator rotation about X (torque tube / piston housing): receives the brake torque"),
+        optional_port("rotor_phi", ROT, "rotor spin about X (else it spins at w_rotor): braked by the friction torque"),
+    ],
+    params: &[
+        real("Ri", Dimension::LENGTH, Required, "inner radius of the rubbing annulus"),
+        real("Re", Dimension::LENGTH, Required, "outer radius of the rubbing annulus"),
+        real("K1", STRESS_PER_LENGTH, Required, "linear coefficient of the contact stress [N/m³]"),
+        real("K2", STRESS_PER_LENGTH2, Default(0.0), "quadratic coefficient of the contact stress [N/m⁴]"),
+        real("K3", STRESS_PER_LENGTH3, Default(0.0), "cubic coefficient of the contact stress [N/m⁵]"),
+        real("mu", Dimension::NONE, Default(0.0), "effective friction coefficient of the interface (2·N_rotor·μ for a stack)"),
+        real("x_contact", Dimension::LENGTH, Default(0.0), "stator_x − rotor_x at which the faces touch (zero stress)"),
+        real("w_rotor", Dimension::FREQUENCY, Optional, "prescribed rotor spin about +X [rad/s] when rotor_phi is unconnected (required then)"),
+        real("w_reg", Dimension::FREQUENCY, Default(0.1), "slip speed of the tanh regularisation of sign(w_rel) [rad/s]"),
+    ],
+    vars: &[
+        var("d", Dimension::LENGTH, "mean compression stator_x − rotor_x − x_contact"),
+        var("F_N", Dimension::FORCE, "normal force ∫N dA (pushes the stator to −X, the rotor to +X)"),
+        var("M_theta", Dimension::TORQUE, "∫N·r·sinϑ dA: restoring moment on the stator's theta is −M_theta"),
+        var("M_psi", Dimension::TORQUE, "∫N·r·cosϑ dA: restoring moment on the stator's psi is −M_psi"),
+        var("T_brake", Dimension::TORQUE, "brake torque magnitude mu·∫N·r dA"),
+        var("w_rel", Dimension::FREQUENCY, "slip speed rotor − stator about +X [rad/s]"),
+        var("tau", Dimension::TORQUE, "friction torque on the stator about +X (σ·T_brake)"),
+        var("F_y", Dimension::FORCE, "tangential friction force on the stator along Y"),
+        var("F_z", Dimension::FORCE, "tangential friction force on the stator along Z"),
+    ],
+};
+impl Component for AnnularContact {
+    fn spec(&self) -> &'static ComponentSpec {
+        &ANNULAR_CONTACT
+    }
+    fn equations(&self, s: &mut Scope) -> Result<(), ComponentError> {
+        let (ri, re) = (s.p("Ri"), s.p("Re"));
+        let (k1, k2, k3, mu) = (s.p("K1"), s.p("K2"), s.p("K3"), s.p("mu"));
+        // A_k = π(Re^k − Ri^k)
+        let area = |k: f64| std::f64::consts::PI * (re.powf(k) - ri.powf(k));
+        let (a2, a3, a4, a5, a6) = (area(2.0), area(3.0), area(4.0), area(5.0), area(6.0));
+        let d = s.v("d");
+        s.eq(
+            d,
+            s.across("stator_x") - s.across("rotor_x") - s.p("x_contact"),
+        );
+        let a = s.across("stator_theta") - s.across("rotor_theta");
+        let b = s.across("stator_psi") - s.across("rotor_psi");
+        let rho2 = a * a + b * b;
+        let f_n = k1 * a2 * d
+            + k2 * (a2 * d * d + a4 / 4.0 * rho2)
+            + k3 * (a2 * d * d * d + 3.0 * a4 / 4.0 * d * rho2);
+        let tilt =
+            k1 * a4 / 4.0 + k2 * a4 / 2.0 * d + k3 * (3.0 * a4 / 4.0 * d * d + a6 / 8.0 * rho2);
+        let torque = k1 * (2.0 * a3 / 3.0) * d
+            + k2 * (2.0 * a3 / 3.0 * d * d + a5 / 5.0 * rho2)
+            + k3 * (2.0 * a3 / 3.0 * d * d * d + 3.0 * a5 / 5.0 * d * rho2);
+        let lateral =
+            k1 * a3 / 3.0 + k2 * (2.0 * a3 / 3.0) * d + k3 * (a3 * d * d + 3.0 * a5 / 20.0 * rho2);
+        let (fn_, m_th, m_ps) = (s.v("F_N"), s.v("M_theta"), s.v("M_psi"));
+        s.eq(fn_, f_n);
+        s.eq(m_th, a * tilt);
+        s.eq(m_ps, b * tilt);
+        s.eq(s.through("stator_x"), fn_);
+        s.eq(s.through("rotor_x"), -fn_);
+        s.eq(s.through("stator_theta"), m_th);
+        s.eq(s.through("rotor_theta"), -m_th);
+        s.eq(s.through("stator_psi"), m_ps);
+        s.eq(s.through("rotor_psi"), -m_ps);
+
+        // friction: slip direction of the rotor relative to the stator
+        let w_r = if s.connected("rotor_phi") {
+            s.der(s.across("rotor_phi"))
+        } else {
+            s.p_opt("w_rotor").ok_or_else(|| {
+                s.bad_param(
+                    "w_rotor",
+                    "the rotor spin [rad/s] (rotor_phi is unconnected), or connect rotor_phi",
+                )
+            })?
+        };
+        let w_s = if s.connected("stator_phi") {
+            s.der(s.across("stator_phi"))
+        } else {
+            s.num(0.0)
+        };
+        let (w_rel, t_brake, tau) = (s.v("w_rel"), s.v("T_brake"), s.v("tau"));
+        s.eq(w_rel, w_r - w_s);
+        let sigma = (w_rel / s.p("w_reg")).tanh();
+        s.eq(t_brake, mu * torque);
+        s.eq(tau, sigma * t_brake);
+        let (f_y, f_z) = (s.v("F_y"), s.v("F_z"));
+        s.eq(f_y, -(sigma * mu * b * lateral));
+        s.eq(f_z, -(sigma * mu * a * lateral));
+        if s.connected("stator_phi") {
+            s.eq(s.through("stator_phi"), -tau);
+        }
+        if s.connected("rotor_phi") {
+            s.eq(s.through("rotor_phi"), tau);
+        }
+        for (port, force) in [
+            ("stator_y", -f_y),
+            ("stator_z", -f_z),
+            ("rotor_y", f_y),
+            ("rotor_z", f_z),
+        ] {
+            if s.connected(port) {
+                s.eq(s.through(port), force);
+            }
+        }
+        Ok(())
+    }
+}
+
+// ---------------------------------------------------------------------------
+// brake.BrakeRod (torque take-out rod with an offset angle, sinou2006 eqs. 14–15)
+// ---------------------------------------------------------------------------
+
+/// Torque take-out rod attached to the piston housing with an offset angle α.
+pub struct BrakeRod;
+static BRAKE_ROD: ComponentSpec = ComponentSpec {
+    type_name: "brake.BrakeRod",
+    summary: "Torque take-out rod between the piston housing and the (fixed) landing gear, inclined by the offset angle α out of the disc plane: it reacts the brake torque and, for α ≠ 0, couples the housing torsion with its axial motion (sinou2006 eqs. 14–15).",
+    doc: "Frame of brake.AnnularContact: X the axle, `theta` about Z, `psi` about Y, `phi` about +X. The rod \
+          lug P sits at the distance R_e from the axle and is offset axially by d_e from the housing's \
+          reference plane, P = (−d_e, −R_e, 0); the rod leaves P along the tangent −Z tilted by α towards +X, \
+          its far end fixed on the landing gear. Small housing motions move P by \
+          `u_X = x + R_e·theta` (axial) and `u_T = R_e·phi − d_e·psi` (along the rod's in-plane direction), \
+          which is how the signs of sinou eq. 15 (OCR-garbled in the seed) are reconstructed: \
+          its F_X = K_rod(R_e·φ_s + x_s + R_e·θ_s)·sinα is K_rod·sinα·(u_T + u_X), and its tangential \
+          K_rod·(R_e·φ_s − d_e·ψ_s)·cosα is K_rod·cosα·u_T. Two laws (`law`): \
+          `rod` (default) — a two-force member of axial stiffness K_rod: elongation \
+          `s = sinα·u_X + cosα·u_T`, tension `K_rod·s`, force components on the housing \
+          `−(F_X, F_T)` with `F_X = K_rod·s·sinα`, `F_T = K_rod·s·cosα`; it is conservative (stiffness \
+          K_rod·g·gᵀ, g = ∂s/∂q, symmetric for every α). \
+          `sinou` — the paper's eq. 15 as printed: each component is projected once, \
+          `F_X = K_rod·sinα·(u_T + u_X)`, `F_T = K_rod·cosα·u_T`; its stiffness in (u_X, u_T), \
+          K_rod·[[sinα, sinα], [0, cosα]], is non-symmetric for α ≠ 0: housing torsion loads the stack \
+          axially (∂F_X/∂phi = K_rod·R_e·sinα) but the axial motion puts no torque on the housing — a \
+          circulatory (sprag-slip) coupling that can destabilise by itself; at α = 0 both laws reduce to the \
+          symmetric tangential spring K_rod·R_e²·phi. (The paper's third component, K_rod(R_e·φ_s − \
+          d_e·θ_s)·cosα along Y, has no place in a single rod and is left out.) \
+          The loads act at P: through variables (reactions on the component) `housing_x.f = F_X`, \
+          `housing_theta.tau = R_e·F_X`, `housing_psi.tau = −d_e·F_T`, `housing_phi.tau = R_e·F_T`. \
+          The rod takes the stator's brake torque: a drag torque τ on the housing about +X settles at \
+          phi = τ/(K_rod·R_e²·cos²α) for the `rod` law.",
+    ports: &[
+        port("housing_x", TRANS, "piston housing / stator axial position (X)"),
+        port("housing_theta", ROT, "housing rotation about Z"),
+        port("housing_psi", ROT, "housing rotation about Y"),
+        port("housing_phi", ROT, "housing torsion about the axle (X)"),
+    ],
+    params: &[
+        real("K_rod", Dimension::STIFFNESS, Required, "axial stiffness of the rod"),
+        real("alpha", Dimension::NONE, Default(0.0), "offset angle of the rod out of the disc plane [rad]"),
+        real("R_e", Dimension::LENGTH, Required, "distance from the axle to the rod axis"),
+        real("d_e", Dimension::LENGTH, Default(0.0), "axial (lateral) offset of the rod lug from the housing plane"),
+        ParamSpec {
+            name: "law",
+            kind: ParamKind::Choice(&["rod", "sinou"]),
+            dim: Dimension::NONE,
+            default: DefaultValue::Text("rod"),
+            doc: "`rod`: conservative two-force member; `sinou`: eq. 15 as printed (non-symmetric for α ≠ 0)",
+        },
+    ],
+    vars: &[
+        var("u_X", Dimension::LENGTH, "axial displacement of the lug x + R_e·theta"),
+        var("u_T", Dimension::LENGTH, "displacement of the lug along the rod's in-plane direction R_e·phi − d_e·psi"),
+        var("F_X", Dimension::FORCE, "axial component of the rod load (the housing feels −F_X)"),
+        var("F_T", Dimension::FORCE, "in-plane component of the rod load (the housing feels −F_T)"),
+    ],
+};
+impl Component for BrakeRod {
+    fn spec(&self) -> &'static ComponentSpec {
+        &BRAKE_ROD
+    }
+    fn equations(&self, s: &mut Scope) -> Result<(), ComponentError> {
+        let (k, alpha, r_e, d_e) = (s.p("K_rod"), s.p("alpha"), s.p("R_e"), s.p("d_e"));
+        let (u_x, u_t, f_x, f_t) = (s.v("u_X"), s.v("u_T"), s.v("F_X"), s.v("F_T"));
+        s.eq(u_x, s.across("housing_x") + r_e * s.across("housing_theta"));
+        s.eq(
+            u_t,
+            r_e * s.across("housing_phi") - d_e * s.across("housing_psi"),
+        );
+        let (sa, ca) = (alpha.sin(), alpha.cos());
+        match s.text("law") {
+            "rod" => {
+                let tension = k * (sa * u_x + ca * u_t);
+                s.eq(f_x, tension * sa);
+                s.eq(f_t, tension * ca);
+            }
+            "sinou" => {
+                s.eq(f_x, k * sa * (u_t + u_x));
+                s.eq(f_t, k * ca * u_t);
+            }
+            other => {
+                return Err(s.bad_param("law", format!("`rod` or `sinou`, got `{other}`")));
+            }
+        }
+        s.eq(s.through("housing_x"), f_x);
+        s.eq(s.through("housing_theta"), r_e * f_x);
+        s.eq(s.through("housing_psi"), -(d_e * f_t));
+        s.eq(s.through("housing_phi"), r_e * f_t);
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -149,10 +414,11 @@ mod tests {
             ("tau", tau),
             ("rotor.tau", tau),
             ("support.tau", -tau),
+            ("n", n),
         ]);
         assert!(
             r.iter().all(|v| v.abs() < 1e-9),
-            "a pressed pad: N = k·delta + d·v, torque μ·R·N: {r:?}"
+            "a pressed pad: N = k·delta + d·v, torque μ·R·N, and the output n carries N: {r:?}"
         );
         check_jacobian(&c);
     }
@@ -197,6 +463,7 @@ mod tests {
             ("N", 1000.0),
             ("pad.f", -1000.0),
             ("disc.f", 1000.0),
+            ("n", 1000.0),
         ]);
         assert!(
             r.iter().all(|v| v.abs() < 1e-9),
@@ -236,5 +503,489 @@ mod tests {
         let dxdt = 2e-5 * 2.0 * f64::cos(arg) * w;
         assert!((tau * w + f * dxdt).abs() < 1e-9);
         check_jacobian(&c);
+    }
+}
+
+#[cfg(test)]
+mod annular_contact_tests {
+    use super::*;
+    use crate::testing::{check_jacobian, Isolated};
+    use std::f64::consts::PI;
+
+    // residual rows of AnnularContact, in the order its `equations` writes them
+    const ROW_F_N: usize = 1;
+    const ROW_M_THETA: usize = 2;
+    const ROW_M_PSI: usize = 3;
+    const ROW_T_BRAKE: usize = 11;
+    const ROW_F_Y: usize = 13;
+    const ROW_F_Z: usize = 14;
+
+    /// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n, Golub-free textbook recurrence).
+    fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+        (0..n)
+            .map(|i| {
+                let mut x = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+                let mut dp = 0.0;
+                for _ in 0..100 {
+                    let (mut p0, mut p1) = (1.0, x);
+                    for k in 2..=n {
+                        let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                        p0 = p1;
+                        p1 = p2;
+                    }
+                    dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                    let dx = p1 / dp;
+                    x -= dx;
+                    if dx.abs() < 1e-16 {
+                        break;
+                    }
+                }
+                (x, 2.0 / ((1.0 - x * x) * dp * dp))
+            })
+            .collect()
+    }
+
+    struct Law {
+        ri: f64,
+        re: f64,
+        k: [f64; 3],
+        mu: f64,
+    }
+    impl Law {
+        fn stress(&self, delta: f64) -> f64 {
+            delta * (self.k[0] + delta * (self.k[1] + delta * self.k[2]))
+        }
+        fn energy_density(&self, delta: f64) -> f64 {
+            delta * delta * (self.k[0] / 2.0 + delta * (self.k[1] / 3.0 + delta * self.k[2] / 4.0))
+        }
+        /// ∫∫ f(r, ϑ) r dr dϑ over the annulus: Gauss–Legendre (8 points, exact to degree 15) in r
+        /// × trapezoid (64 points, exact for trigonometric polynomials of degree < 64) in ϑ;
+        /// returns (∫f, ∫|f|).
+        fn integrate(&self, f: impl Fn(f64, f64) -> f64) -> (f64, f64) {
+            let gl = gauss_legendre(8);
+            let m = 64;
+            let (half, mid) = ((self.re - self.ri) / 2.0, (self.re + self.ri) / 2.0);
+            let (mut sum, mut abs) = (0.0, 0.0);
+            for &(x, w) in &gl {
+                let r = mid + half * x;
+                for j in 0..m {
+                    let th = 2.0 * PI * j as f64 / m as f64;
+                    let v = f(r, th) * r * w * half * 2.0 * PI / m as f64;
+                    sum += v;
+                    abs += v.abs();
+                }
+            }
+            (sum, abs)
+        }
+    }
+
+    fn component(l: &Law) -> Isolated {
+        Isolated::new(
+            &AnnularContact,
+            &[
+                ("Ri", l.ri),
+                ("Re", l.re),
+                ("K1", l.k[0]),
+                ("K2", l.k[1]),
+                ("K3", l.k[2]),
+                ("mu", l.mu),
+                ("w_reg", 0.1),
+            ],
+        )
+        .unwrap()
+    }
+
+    /// A reproducible pseudo-random sequence in [0, 1).
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn closed_forms_equal_quadrature_of_the_stress_integrals() {
+        let mut seed = 7u64;
+        for _ in 0..25 {
+            let ri = 0.05 + 0.15 * lcg(&mut seed);
+            let re = ri + 0.02 + 0.2 * lcg(&mut seed);
+            // coefficients such that every power of δ ≈ 1 mm contributes
+            let k1 = 1e9 * (0.2 + lcg(&mut seed));
+            let l = Law {
+                ri,
+                re,
+                k: [
+                    k1,
+                    k1 / 1e-3 * (lcg(&mut seed) - 0.3),
+                    k1 / 1e-6 * lcg(&mut seed),
+                ],
+                mu: 0.2 + lcg(&mut seed),
+            };
+            let c = component(&l);
+            let q = |seed: &mut u64, s: f64| s * (2.0 * lcg(seed) - 1.0);
+            let (xs, xr) = (q(&mut seed, 1e-3), q(&mut seed, 1e-3));
+            let (ts, tr, ps, pr) = (
+                q(&mut seed, 4e-3),
+                q(&mut seed, 4e-3),
+                q(&mut seed, 4e-3),
+                q(&mut seed, 4e-3),
+            );
+            let (w_s, w_r) = (q(&mut seed, 1.0), 50.0 * q(&mut seed, 1.0));
+            let sigma = ((w_r - w_s) / 0.1).tanh();
+            // the physics as defined: local compression, stress, traction on the stator along e_ϑ
+            let delta =
+                |r: f64, th: f64| (xs - xr) + r * th.sin() * (ts - tr) + r * th.cos() * (ps - pr);
+            let n = |r: f64, th: f64| l.stress(delta(r, th));
+            let f_n = l.integrate(n);
+            let m_theta = l.integrate(|r, th| n(r, th) * r * th.sin());
+            let m_psi = l.integrate(|r, th| n(r, th) * r * th.cos());
+            let t_brake = l.integrate(|r, th| l.mu * n(r, th) * r);
+            // traction σ·μ·N·e_ϑ with e_ϑ = (−cosϑ, −sinϑ) at (y, z) = (−r sinϑ, r cosϑ)
+            let f_y = l.integrate(|r, th| sigma * l.mu * n(r, th) * -th.cos());
+            let f_z = l.integrate(|r, th| sigma * l.mu * n(r, th) * -th.sin());
+            // torque about +X of that traction: y·t_z − z·t_y
+            let tau = l.integrate(|r, th| {
+                let (y, z) = (-r * th.sin(), r * th.cos());
+                let (ty, tz) = (-th.cos(), -th.sin());
+                sigma * l.mu * n(r, th) * (y * tz - z * ty)
+            });
+            let vals = [
+                ("stator_x.x", xs),
+                ("rotor_x.x", xr),
+                ("stator_theta.phi", ts),
+                ("rotor_theta.phi", tr),
+                ("stator_psi.phi", ps),
+                ("rotor_psi.phi", pr),
+                ("der(stator_phi.phi)", w_s),
+                ("der(rotor_phi.phi)", w_r),
+                ("d", xs - xr),
+                ("w_rel", w_r - w_s),
+                ("F_N", f_n.0),
+                ("M_theta", m_theta.0),
+                ("M_psi", m_psi.0),
+                ("T_brake", t_brake.0),
+                ("tau", tau.0),
+                ("F_y", f_y.0),
+                ("F_z", f_z.0),
+                ("stator_x.f", f_n.0),
+                ("rotor_x.f", -f_n.0),
+                ("stator_theta.tau", m_theta.0),
+                ("rotor_theta.tau", -m_theta.0),
+                ("stator_psi.tau", m_psi.0),
+                ("rotor_psi.tau", -m_psi.0),
+                ("stator_phi.tau", -tau.0),
+                ("rotor_phi.tau", tau.0),
+                ("stator_y.f", -f_y.0),
+                ("stator_z.f", -f_z.0),
+                ("rotor_y.f", f_y.0),
+                ("rotor_z.f", f_z.0),
+            ];
+            let r = c.residuals(&vals);
+            for (row, (name, quad)) in [
+                (ROW_F_N, ("F_N", f_n)),
+                (ROW_M_THETA, ("M_theta", m_theta)),
+                (ROW_M_PSI, ("M_psi", m_psi)),
+                (ROW_T_BRAKE, ("T_brake", t_brake)),
+                (ROW_F_Y, ("F_y", f_y)),
+                (ROW_F_Z, ("F_z", f_z)),
+            ] {
+                assert!(
+                    r[row].abs() <= 1e-10 * quad.1,
+                    "{name}: closed form differs from quadrature {} by {} (scale ∫|·| = {})",
+                    quad.0,
+                    r[row],
+                    quad.1
+                );
+            }
+            // every other row (the reactions, tau = σ·T_brake against the traction's own torque)
+            let scale = [f_n, m_theta, m_psi, t_brake, tau, f_y, f_z]
+                .iter()
+                .fold(0.0f64, |m, q| m.max(q.1));
+            assert!(
+                r.iter().all(|v| v.abs() <= 1e-10 * scale),
+                "reactions and the friction torque equal the quadrature of r × traction: {r:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn normal_reactions_are_the_gradient_of_the_contact_energy() {
+        // conservative normal part: through(q) = ∂U/∂q, U = ∫Φ(δ) dA, Φ' = N (FD of quadrature)
+        let l = Law {
+            ri: 0.12,
+            re: 0.21,
+            k: [2e9, 5e11, 3e14],
+            mu: 0.0,
+        };
+        let c = component(&l);
+        let q0 = [6e-4, -1e-4, 1.5e-3, -5e-4, 8e-4, 2e-4]; // xs, xr, ts, tr, ps, pr
+        let energy = |q: &[f64; 6]| {
+            l.integrate(|r, th| {
+                l.energy_density(
+                    (q[0] - q[1]) + r * th.sin() * (q[2] - q[3]) + r * th.cos() * (q[4] - q[5]),
+                )
+            })
+            .0
+        };
+        let names = [
+            "stator_x",
+            "rotor_x",
+            "stator_theta",
+            "rotor_theta",
+            "stator_psi",
+            "rotor_psi",
+        ];
+        let through = ["f", "f", "tau", "tau", "tau", "tau"];
+        let across = ["x", "x", "phi", "phi", "phi", "phi"];
+        let mut vals: Vec<(String, f64)> = names
+            .iter()
+            .zip(across)
+            .zip(q0)
+            .map(|((n, a), v)| (format!("{n}.{a}"), v))
+            .collect();
+        let mut grad = Vec::new();
+        for i in 0..6 {
+            let h = 1e-9;
+            let (mut qp, mut qm) = (q0, q0);
+            qp[i] += h;
+            qm[i] -= h;
+            grad.push((energy(&qp) - energy(&qm)) / (2.0 * h));
+        }
+        for i in 0..6 {
+            vals.push((format!("{}.{}", names[i], through[i]), grad[i]));
+        }
+        // internal variables from the closed forms (their own rows are checked elsewhere)
+        let d = q0[0] - q0[1];
+        vals.push(("d".into(), d));
+        let f_n = l.integrate(|r, th| {
+            l.stress(d + r * th.sin() * (q0[2] - q0[3]) + r * th.cos() * (q0[4] - q0[5]))
+        });
+        vals.push(("F_N".into(), f_n.0));
+        vals.push(("M_theta".into(), grad[2]));
+        vals.push(("M_psi".into(), grad[4]));
+        let v: Vec<(&str, f64)> = vals.iter().map(|(n, x)| (n.as_str(), *x)).collect();
+        let r = c.residuals(&v);
+        for (row, scale) in [
+            (4, f_n.1),
+            (5, f_n.1),
+            (6, 1e4),
+            (7, 1e4),
+            (8, 1e4),
+            (9, 1e4),
+        ] {
+            assert!(
+                r[row].abs() <= 1e-5 * scale,
+                "reaction row {row} is ∂U/∂q (normal part conservative): residual {}",
+                r[row]
+            );
+        }
+        assert!(
+            grad[0] > 0.0 && grad[1] < 0.0,
+            "pressing (d > 0) pushes the stator to −X and the rotor to +X"
+        );
+        assert!(
+            grad[2] > 0.0 && grad[4] > 0.0,
+            "a relative tilt of the stator is restored (moment on the stator −∂U/∂θ < 0)"
+        );
+    }
+
+    #[test]
+    fn friction_opposes_the_slip_and_dissipates() {
+        let l = Law {
+            ri: 0.15,
+            re: 0.25,
+            k: [1e9, 0.0, 0.0],
+            mu: 0.6,
+        };
+        let c = component(&l);
+        let d = 5e-4;
+        let t_expected = 0.6 * 1e9 * 2.0 * PI * (0.25f64.powi(3) - 0.15f64.powi(3)) / 3.0 * d;
+        for w_rel in [80.0, -80.0] {
+            let (w_s, w_r) = (0.5, 0.5 + w_rel);
+            let sigma = (w_rel / 0.1f64).tanh();
+            let tau = sigma * t_expected;
+            // the rotor feels −rotor_phi.tau = −tau, the stator −stator_phi.tau = +tau
+            let torque_on_rotor = -tau;
+            let torque_on_stator = tau;
+            let r = c.residuals(&[
+                ("stator_x.x", d),
+                ("d", d),
+                ("der(stator_phi.phi)", w_s),
+                ("der(rotor_phi.phi)", w_r),
+                ("w_rel", w_rel),
+                ("F_N", 1e9 * PI * (0.25f64.powi(2) - 0.15f64.powi(2)) * d),
+                (
+                    "stator_x.f",
+                    1e9 * PI * (0.25f64.powi(2) - 0.15f64.powi(2)) * d,
+                ),
+                (
+                    "rotor_x.f",
+                    -1e9 * PI * (0.25f64.powi(2) - 0.15f64.powi(2)) * d,
+                ),
+                ("T_brake", t_expected),
+                ("tau", tau),
+                ("stator_phi.tau", -tau),
+                ("rotor_phi.tau", tau),
+            ]);
+            assert!(
+                r.iter().all(|v| v.abs() < 1e-6),
+                "uniform pressure: brake torque μ·K1·d·2π(Re³−Ri³)/3 = {t_expected}: {r:?}"
+            );
+            assert!(
+                torque_on_rotor * w_rel < 0.0,
+                "the friction torque on the rotor opposes its slip"
+            );
+            assert!(
+                torque_on_rotor * w_r + torque_on_stator * w_s < 0.0,
+                "friction dissipates: the net power of the two friction torques is negative"
+            );
+        }
+    }
+
+    #[test]
+    fn annular_contact_jacobian_matches_finite_differences() {
+        let c = Isolated::new(
+            &AnnularContact,
+            &[
+                ("Ri", 0.5),
+                ("Re", 1.2),
+                ("K1", 1.0),
+                ("K2", 0.5),
+                ("K3", 0.2),
+                ("mu", 0.4),
+                ("x_contact", 0.1),
+                ("w_reg", 2.0),
+            ],
+        )
+        .unwrap();
+        check_jacobian(&c);
+    }
+}
+
+#[cfg(test)]
+mod brake_rod_tests {
+    use super::*;
+    use crate::testing::{check_jacobian, Isolated};
+
+    const PORTS: [(&str, &str, &str); 4] = [
+        ("housing_x", "x", "f"),
+        ("housing_theta", "phi", "tau"),
+        ("housing_psi", "phi", "tau"),
+        ("housing_phi", "phi", "tau"),
+    ];
+
+    fn rod(alpha: f64, law: &str) -> Isolated {
+        Isolated::with_text(
+            &BrakeRod,
+            &[
+                ("K_rod", 5e7),
+                ("alpha", alpha),
+                ("R_e", 0.3),
+                ("d_e", 0.08),
+            ],
+            &[("law", law)],
+        )
+        .unwrap()
+    }
+
+    /// The reactions (through variables) the rod's equations give at q, solved row by row:
+    /// the equations are explicit assignments, so evaluate with the internal variables first.
+    fn reactions(c: &Isolated, q: [f64; 4], alpha: f64, law: &str) -> [f64; 4] {
+        let (k, r_e, d_e) = (5e7, 0.3, 0.08);
+        let (sa, ca) = (alpha.sin(), alpha.cos());
+        let u_x = q[0] + r_e * q[1];
+        let u_t = r_e * q[3] - d_e * q[2];
+        let (f_x, f_t) = match law {
+            "rod" => (
+                k * (sa * u_x + ca * u_t) * sa,
+                k * (sa * u_x + ca * u_t) * ca,
+            ),
+            _ => (k * sa * (u_t + u_x), k * ca * u_t),
+        };
+        let th = [f_x, r_e * f_x, -d_e * f_t, r_e * f_t];
+        let mut vals: Vec<(String, f64)> = vec![
+            ("u_X".into(), u_x),
+            ("u_T".into(), u_t),
+            ("F_X".into(), f_x),
+            ("F_T".into(), f_t),
+        ];
+        for (i, (p, a, t)) in PORTS.iter().enumerate() {
+            vals.push((format!("{p}.{a}"), q[i]));
+            vals.push((format!("{p}.{t}"), th[i]));
+        }
+        let v: Vec<(&str, f64)> = vals.iter().map(|(n, x)| (n.as_str(), *x)).collect();
+        let r = c.residuals(&v);
+        assert!(
+            r.iter().all(|x| x.abs() < 1e-6),
+            "the component's equations are the lug kinematics and the {law} law: {r:?}"
+        );
+        th
+    }
+
+    /// ∂(reaction_i)/∂q_j by central differences of the checked reactions.
+    fn stiffness(c: &Isolated, alpha: f64, law: &str) -> [[f64; 4]; 4] {
+        let mut k = [[0.0; 4]; 4];
+        for j in 0..4 {
+            let h = 1e-6;
+            let (mut qp, mut qm) = ([0.0; 4], [0.0; 4]);
+            qp[j] = h;
+            qm[j] = -h;
+            let (fp, fm) = (reactions(c, qp, alpha, law), reactions(c, qm, alpha, law));
+            for i in 0..4 {
+                k[i][j] = (fp[i] - fm[i]) / (2.0 * h);
+            }
+        }
+        k
+    }
+
+    #[test]
+    fn rod_reacts_the_brake_torque_through_its_tangential_stiffness() {
+        // a drag torque τ on the housing, α = 0: phi = τ/(K·R_e²) (no other coupling)
+        let c = rod(0.0, "rod");
+        let tau = 3e4;
+        let phi = tau / (5e7 * 0.09);
+        let th = reactions(&c, [0.0, 0.0, 0.0, phi], 0.0, "rod");
+        assert!(
+            (th[3] - tau).abs() < 1e-9 * tau && th[0].abs() < 1e-12,
+            "at α = 0 the rod is a tangential spring K·R_e² on phi: {th:?}"
+        );
+        check_jacobian(&c);
+        check_jacobian(&rod(0.2, "sinou"));
+    }
+
+    #[test]
+    fn rod_law_is_conservative_and_sinou_law_is_circulatory() {
+        for alpha in [0.0, 0.15, 0.4] {
+            let k = stiffness(&rod(alpha, "rod"), alpha, "rod");
+            let ks = stiffness(&rod(alpha, "sinou"), alpha, "sinou");
+            let scale = 5e7;
+            for i in 0..4 {
+                for j in 0..4 {
+                    assert!(
+                        (k[i][j] - k[j][i]).abs() < 1e-6 * scale,
+                        "a two-force member derives from U = K·s²/2: symmetric stiffness (α = {alpha})"
+                    );
+                    if alpha == 0.0 {
+                        assert!(
+                            (ks[i][j] - k[i][j]).abs() < 1e-6 * scale,
+                            "at α = 0 the printed law is the same tangential spring"
+                        );
+                    }
+                }
+            }
+            // printed law: torsion loads the stack axially, the stack puts no torque on the housing
+            let (x_from_phi, phi_from_x) = (ks[0][3], ks[3][0]);
+            assert!(
+                (x_from_phi - 5e7 * 0.3 * alpha.sin()).abs() < 1e-6 * scale
+                    && phi_from_x.abs() < 1e-6,
+                "sinou eq. 15: ∂F_X/∂phi = K·R_e·sinα, ∂(R_e·F_T)/∂x = 0 (α = {alpha})"
+            );
+            if alpha > 0.0 {
+                assert!(
+                    (x_from_phi - phi_from_x).abs() > 1e-3 * scale * alpha,
+                    "the printed law is non-symmetric for α ≠ 0"
+                );
+            }
+        }
     }
 }

@@ -53,6 +53,8 @@ static REGISTRY: &[&dyn Component] = &[
     // brake parts
     &brake::PadDiscContact,
     &brake::DiscRunout,
+    &brake::AnnularContact,
+    &brake::BrakeRod,
     &signal::Constant,
     &signal::Step,
     &signal::Ramp,

@@ -324,11 +324,25 @@ impl Eliminator<'_> {
         };
         let mut map = HashMap::new();
         map.insert(leaf, value);
+        // all sites of the leaf in one pass: shared subexpressions are rebuilt once
+        let roots: Vec<ExprId> = sites
+            .iter()
+            .filter_map(|site| match *site {
+                Site::Eq(j) => self.eqs[j],
+                Site::Rep(k) => self.rep.get(&k).copied(),
+            })
+            .collect();
+        let substituted = self.inst.pool.substitute_all(&roots, &map);
+        let mut replaced: HashMap<ExprId, ExprId> = roots.into_iter().zip(substituted).collect();
         for site in sites {
             match site {
                 Site::Eq(j) => {
                     let Some(e) = self.eqs[j] else { continue };
-                    let ne = self.inst.pool.substitute(e, &map);
+                    let ne = replaced.get(&e).copied().unwrap_or_else(|| {
+                        let ne = self.inst.pool.substitute(e, &map);
+                        replaced.insert(e, ne);
+                        ne
+                    });
                     if ne != e {
                         self.eqs[j] = Some(ne);
                         self.register(Site::Eq(j), ne);
@@ -340,7 +354,11 @@ impl Eliminator<'_> {
                 }
                 Site::Rep(k) => {
                     let Some(&e) = self.rep.get(&k) else { continue };
-                    let ne = self.inst.pool.substitute(e, &map);
+                    let ne = replaced.get(&e).copied().unwrap_or_else(|| {
+                        let ne = self.inst.pool.substitute(e, &map);
+                        replaced.insert(e, ne);
+                        ne
+                    });
                     if ne != e {
                         self.rep.insert(k, ne);
                         self.register(Site::Rep(k), ne);

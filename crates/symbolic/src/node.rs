@@ -91,11 +91,33 @@ pub enum Node {
     IfElse(ExprId, ExprId, ExprId),
 }
 
+/// Hash maps keyed by nodes and node ids: foldhash with a fixed seed (the
+/// interning and memo tables are lookups only, never iterated, and SipHash's
+/// DoS resistance buys nothing here; it was two thirds of the flattening time
+/// of a 150-state brake model).
+type FastMap<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
+
+/// A 64-bit summary of the leaves below a node: bit `leaf_bit(l)` is set for
+/// every leaf `l` in the subtree. A substitution skips every subtree whose
+/// summary misses all the leaves it replaces, instead of rebuilding it.
+fn leaf_bit(l: Leaf) -> u64 {
+    let key: u64 = match l {
+        Leaf::Var(v) => 4 * u64::from(v),
+        Leaf::Der(v) => 4 * u64::from(v) + 1,
+        Leaf::Param(p) => 4 * u64::from(p) + 2,
+        Leaf::Time => 3,
+    };
+    // Fibonacci hashing: the top 6 bits of key·2⁶⁴/φ spread consecutive ids
+    1u64 << (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58)
+}
+
 /// A hash-consed expression DAG.
 #[derive(Default, Clone, Debug)]
 pub struct Pool {
     nodes: Vec<Node>,
-    index: HashMap<Node, ExprId>,
+    /// Per node, the summary of the leaves below it (see [`leaf_bit`]).
+    leaf_masks: Vec<u64>,
+    index: FastMap<Node, ExprId>,
 }
 
 impl Pool {
@@ -120,7 +142,16 @@ impl Pool {
             return id;
         }
         let id = ExprId(self.nodes.len() as u32);
+        let m = |e: ExprId| self.leaf_masks[e.0 as usize];
+        let mask = match n {
+            Node::Const(_) => 0,
+            Node::Leaf(l) => leaf_bit(l),
+            Node::Un(_, a) => m(a),
+            Node::Bin(_, a, b) | Node::Rel(_, a, b) => m(a) | m(b),
+            Node::IfElse(c, a, b) => m(c) | m(a) | m(b),
+        };
         self.nodes.push(n);
+        self.leaf_masks.push(mask);
         self.index.insert(n, id);
         id
     }
@@ -346,15 +377,15 @@ impl Pool {
 
     /// Replace leaves according to `map` (leaves not in the map stay).
     pub fn substitute(&mut self, e: ExprId, map: &HashMap<Leaf, ExprId>) -> ExprId {
-        let mut memo = HashMap::new();
-        self.subst_memo(e, map, &mut memo)
+        self.substitute_all(&[e], map)[0]
     }
 
     /// Substitute several roots sharing one memo.
     pub fn substitute_all(&mut self, es: &[ExprId], map: &HashMap<Leaf, ExprId>) -> Vec<ExprId> {
-        let mut memo = HashMap::new();
+        let mut memo = FastMap::default();
+        let wanted = map.keys().fold(0, |m, &l| m | leaf_bit(l));
         es.iter()
-            .map(|&e| self.subst_memo(e, map, &mut memo))
+            .map(|&e| self.subst_memo(e, map, wanted, &mut memo))
             .collect()
     }
 
@@ -362,8 +393,13 @@ impl Pool {
         &mut self,
         e: ExprId,
         map: &HashMap<Leaf, ExprId>,
-        memo: &mut HashMap<ExprId, ExprId>,
+        wanted: u64,
+        memo: &mut FastMap<ExprId, ExprId>,
     ) -> ExprId {
+        // no leaf of the map below: the subtree stays as it is
+        if self.leaf_masks[e.0 as usize] & wanted == 0 {
+            return e;
+        }
         if let Some(&r) = memo.get(&e) {
             return r;
         }
@@ -371,23 +407,23 @@ impl Pool {
             Node::Const(_) => e,
             Node::Leaf(l) => map.get(&l).copied().unwrap_or(e),
             Node::Un(op, a) => {
-                let a = self.subst_memo(a, map, memo);
+                let a = self.subst_memo(a, map, wanted, memo);
                 self.un(op, a)
             }
             Node::Bin(op, a, b) => {
-                let a = self.subst_memo(a, map, memo);
-                let b = self.subst_memo(b, map, memo);
+                let a = self.subst_memo(a, map, wanted, memo);
+                let b = self.subst_memo(b, map, wanted, memo);
                 self.bin(op, a, b)
             }
             Node::Rel(op, a, b) => {
-                let a = self.subst_memo(a, map, memo);
-                let b = self.subst_memo(b, map, memo);
+                let a = self.subst_memo(a, map, wanted, memo);
+                let b = self.subst_memo(b, map, wanted, memo);
                 self.rel(op, a, b)
             }
             Node::IfElse(c, a, b) => {
-                let c = self.subst_memo(c, map, memo);
-                let a = self.subst_memo(a, map, memo);
-                let b = self.subst_memo(b, map, memo);
+                let c = self.subst_memo(c, map, wanted, memo);
+                let a = self.subst_memo(a, map, wanted, memo);
+                let b = self.subst_memo(b, map, wanted, memo);
                 self.if_else(c, a, b)
             }
         };

@@ -11,31 +11,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use common::{simulate_loaded, workspace_path};
-
-fn json_models(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            json_models(&p, out);
-        } else if p.extension().is_some_and(|e| e == "json") {
-            let text = std::fs::read_to_string(&p).unwrap();
-            let part = matches!(
-                serde_json::from_str::<serde_json::Value>(&text),
-                Ok(serde_json::Value::Object(o)) if o.contains_key("ports")
-            );
-            if !part {
-                out.push(p);
-            }
-        }
-    }
-}
+use common::{shipped_models, simulate_loaded, workspace_path};
 
 /// The largest disagreement between the exact Jacobian and central finite
 /// differences, scaled by the row's largest entry (both in nominal units), with
@@ -114,8 +92,7 @@ fn check(path: &Path) -> Result<Option<String>, String> {
 
 #[test]
 fn every_models_exact_jacobian_matches_finite_differences() {
-    let mut files = Vec::new();
-    json_models(&workspace_path("models"), &mut files);
+    let files = shipped_models();
     assert!(files.len() > 10, "the model library is there");
     let mut failures = Vec::new();
     for f in &files {

@@ -7,28 +7,13 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use common::{simulate_loaded, workspace_path};
 
 /// Default run length of a model without `experiment.t_end`.
 const DEFAULT_T_END: f64 = 0.1;
-
-fn json_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            json_files(&p, out);
-        } else if p.extension().is_some_and(|e| e == "json") {
-            out.push(p);
-        }
-    }
-}
 
 /// `None` when the model runs; else what went wrong.
 fn run(path: &Path, rel: &str) -> Option<String> {
@@ -80,8 +65,7 @@ fn run(path: &Path, rel: &str) -> Option<String> {
 #[test]
 fn every_model_loads_checks_and_simulates() {
     let root = workspace_path("models");
-    let mut files = Vec::new();
-    json_files(&root, &mut files);
+    let files = common::files_below(&root, Some("json"));
     assert!(!files.is_empty(), "no models under {}", root.display());
     let failures: Vec<String> = files
         .iter()

@@ -259,6 +259,46 @@ pub fn workspace_path(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
 }
 
+/// Every file below `dir` (recursively) whose name ends in `extension`
+/// (any file when `None`), sorted so that runs are reproducible.
+pub fn files_below(dir: &Path, extension: Option<&str>) -> Vec<PathBuf> {
+    fn walk(dir: &Path, extension: Option<&str>, out: &mut Vec<PathBuf>) {
+        let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+            .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+            .map(|e| e.unwrap().path())
+            .collect();
+        entries.sort();
+        for p in entries {
+            if p.is_dir() {
+                walk(&p, extension, out);
+            } else if extension.is_none_or(|x| p.extension().is_some_and(|e| e == x)) {
+                out.push(p);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, extension, &mut out);
+    out
+}
+
+/// Whether a netlist file is a part (a super-component: it declares `ports`)
+/// rather than a model of its own.
+pub fn is_part(path: &Path) -> bool {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    matches!(
+        serde_json::from_str::<serde_json::Value>(&text),
+        Ok(serde_json::Value::Object(o)) if o.contains_key("ports")
+    )
+}
+
+/// The shipped models: every netlist under models/ that is not a part.
+pub fn shipped_models() -> Vec<PathBuf> {
+    files_below(&workspace_path("models"), Some("json"))
+        .into_iter()
+        .filter(|p| !is_part(p))
+        .collect()
+}
+
 /// Simulate a model file as `kirchhoff simulate` does: the model's experiment,
 /// with `t_end` / `output_interval` / `vars` overriding it when given. Errors come
 /// back as the message `kirchhoff` would print.

@@ -1,8 +1,10 @@
 //! The sinou2006 aircraft-brake whirl model (models/brakes/sinou_whirl.json):
 //! static equilibrium under pressure against a hand solution, whirl from mode
 //! coupling at constant μ near 25 Hz, its Hopf point, the μ–pressure
-//! stability map (the paper's Fig. 27) and the effect of torque-plate damping
-//! (its Figs. 35–42). The paper publishes normalised parameters only; the
+//! stability map (the paper's Fig. 27), the effect of torque-plate damping
+//! (its Figs. 35–42), of the offset angle (Figs. 31–34) and of the torque-plate
+//! stiffness (Figs. 43–46), with the mechanism behind the trends that differ
+//! from the paper. The paper publishes normalised parameters only; the
 //! model's values and the comparison with the paper are in
 //! docs/models/sinou_whirl.md.
 
@@ -50,6 +52,46 @@ fn unstable_in(ms: &[Mode], band: std::ops::RangeInclusive<f64>) -> Vec<&Mode> {
     ms.iter()
         .filter(|m| !m.stable && band.contains(&m.freq_hz))
         .collect()
+}
+
+/// Modes at the equilibrium for the parameter values `over` (names of `dae`'s parameters).
+fn modes_with(dae: &Dae, over: &[(&str, f64)]) -> Vec<Mode> {
+    let names: Vec<String> = over.iter().map(|(n, _)| n.to_string()).collect();
+    let vals: Vec<f64> = over.iter().map(|(_, v)| *v).collect();
+    let pv = params_with(dae, &names, &vals).expect("the parameters exist");
+    let eq = equilibrium(dae, &pv, &dae.y0(), &EquilibriumOptions::default())
+        .expect("the brake has a static equilibrium under pressure");
+    modes(&linearize(dae, 0.0, &eq.y, &pv, None).expect("linearises")).expect("eigenvalues")
+}
+
+/// First μ in [0.1, μ_max] at which a whirl-band mode (20–30 Hz) is unstable, whatever the other
+/// modes do (the system-level `refine_hopf` would stop at an earlier instability of another
+/// mode): a scan in steps of 0.05, then bisection to 1e-4. `None` if the whirl stays stable.
+fn whirl_onset(dae: &Dae, over: &[(&str, f64)], mu_max: f64) -> Option<f64> {
+    let whirls = |mu: f64| {
+        let mut o = over.to_vec();
+        o.push(("mu", mu));
+        !unstable_in(&modes_with(dae, &o), WHIRL).is_empty()
+    };
+    let mut lo = 0.1;
+    assert!(!whirls(lo), "no whirl at μ = 0.1 ({over:?})");
+    let mut hi = lo;
+    while !whirls(hi) {
+        lo = hi;
+        hi += 0.05;
+        if hi > mu_max + 1e-12 {
+            return None;
+        }
+    }
+    while hi - lo > 1e-4 {
+        let mid = 0.5 * (lo + hi);
+        if whirls(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
 }
 
 #[test]
@@ -336,4 +378,208 @@ fn annular_contact_without_rotor_port_needs_the_wheel_speed() {
         err.contains("w_rotor"),
         "the error names the missing parameter: {err}"
     );
+}
+
+#[test]
+fn whirl_coupling_to_tilt_stiffness_ratio_does_not_depend_on_pressure() {
+    // Why the whirl onset hardly moves with pressure (docs/models/sinou_whirl.md, "Mechanism"):
+    // the friction resultant on the shafts and the tilt moment are both moments of the same
+    // stress over the annulus, F_y = −μ·b·G, M_psi = b·B, and for parallel faces
+    // G = (A3/3)·σ'(d), B = (A4/4)·σ'(d) with σ' the tangent of the cubic law, so
+    // F_y/M_psi = −μ·4A3/(3A4) whatever the compression d (up to the ρ² terms of the tilted faces).
+    for p in [1e6, 6e6, 20e6] {
+        let dae = load(&[("P", p)]);
+        let y = equilibrium_of(&dae);
+        let par = |n| param(&dae, n);
+        let (ri, re, mu) = (par("Ri"), par("Re"), par("mu"));
+        let area = |k: i32| PI * (re.powi(k) - ri.powi(k));
+        let expect = -mu * 4.0 * area(3) / (3.0 * area(4));
+        let got = value(&dae, "contact.F_y", &y) / value(&dae, "contact.M_psi", &y);
+        assert!(
+            (got / expect - 1.0).abs() < 0.01,
+            "P = {p} Pa: F_y/M_psi = {got}, −μ·4A3/(3A4) = {expect} (d = {} m)",
+            value(&dae, "contact.d", &y)
+        );
+    }
+    // consequence: the softer the stack relative to its supports, the more the onset depends on
+    // pressure (the coupling μ·G grows with σ'), and it always falls; a stiff stack tends to the
+    // rigid limit where the coupling is μ·(G/B)·(moment through the stack), pressure-free
+    let dae = load(&[]);
+    let falls: Vec<f64> = [0.1, 1.0, 10.0]
+        .iter()
+        .map(|&c| {
+            let k = [
+                ("K1", c * param(&dae, "K1")),
+                ("K2", c * param(&dae, "K2")),
+                ("K3", c * param(&dae, "K3")),
+            ];
+            let at = |p: f64| {
+                let mut o = k.to_vec();
+                o.push(("P", p));
+                whirl_onset(&dae, &o, 1.5).unwrap_or_else(|| panic!("whirl at P = {p}, c = {c}"))
+            };
+            let (lo, hi) = (at(6e6), at(20e6));
+            assert!(
+                hi < lo,
+                "stack ×{c}: the whirl onset falls with pressure, μ_H = {lo:.4} at 6 MPa, \
+                 {hi:.4} at 20 MPa (paper Fig. 27: it rises — not reproduced, see the page)"
+            );
+            (lo - hi) / lo
+        })
+        .collect();
+    assert!(
+        falls[0] > falls[1] && falls[1] > falls[2] && falls[2] < 0.03,
+        "the pressure effect fades as the stack stiffens towards the rigid limit: relative falls \
+         of μ_H from 6 to 20 MPa {falls:?} for stack stiffness ×0.1, ×1, ×10"
+    );
+}
+
+#[test]
+fn whirl_does_not_restabilise_at_high_friction() {
+    // paper Fig. 27: at low pressure the brake is stable, unstable, then stable again as μ grows;
+    // here the contact adds μ·σ'(d) times a fixed circulatory matrix to a μ-independent
+    // symmetric stiffness, so once the whirl pair has coalesced more friction only pushes the
+    // pair further apart in damping (documented difference)
+    let dae = load(&[]);
+    for p in [1e6, 2e6] {
+        let line: Vec<bool> = (1..=20)
+            .map(|i| {
+                let m = modes_with(&dae, &[("P", p), ("mu", 0.1 * i as f64)]);
+                !unstable_in(&m, WHIRL).is_empty()
+            })
+            .collect();
+        let first = line
+            .iter()
+            .position(|&u| u)
+            .unwrap_or_else(|| panic!("whirl below μ = 2 at P = {p}"));
+        assert!(
+            line[first..].iter().all(|&u| u),
+            "P = {p} Pa: once unstable (μ = {:.1}) the whirl stays unstable up to μ = 2: {line:?}",
+            0.1 * (first + 1) as f64
+        );
+    }
+}
+
+#[test]
+fn offset_angle_acts_through_the_housing_torsion_damper() {
+    // The rod's housing torsion phi_s is held by the rod alone, so at whirl frequencies (far
+    // below the 250 Hz torsion mode) it follows the rod's kinematics,
+    // phi_s = (d_e·psi_s − tanα·(x_s + R_e·theta_s))/R_e, and the condensed rod stiffness (rank
+    // one) vanishes: the rod acts on the whirl only by driving the housing damper c_phi, which
+    // couples the two tilt planes through d_e·tanα (non-proportional damping, which lowers the
+    // coalescence onset). Paper Figs. 31–34: larger α is worse. Here only a very small α (of the
+    // sign of d_e) lowers μ_H, larger |α| delays whirl.
+    let dae = load(&[]);
+    let onset = |a: f64, c_phi: f64| {
+        whirl_onset(&dae, &[("alpha", a), ("c_phi", c_phi)], 1.5)
+            .unwrap_or_else(|| panic!("whirl below μ = 1.5 at α = {a}, c_phi = {c_phi}"))
+    };
+    let c0 = param(&dae, "c_phi");
+    let h: Vec<f64> = [-0.1, 0.0, 0.05, 0.1, 0.2, 0.3]
+        .iter()
+        .map(|&a| onset(a, c0))
+        .collect();
+    assert!(
+        h[2] < h[1],
+        "a small offset angle α = 0.05 lowers the whirl onset ({:.4} < {:.4} at α = 0), as the \
+         paper finds",
+        h[2],
+        h[1]
+    );
+    assert!(
+        h[2] < h[3] && h[3] < h[4] && h[4] < h[5] && h[0] > h[1],
+        "larger |α| delays whirl (unlike the paper): μ_H at α = −0.1, 0, 0.05, 0.1, 0.2, 0.3: {h:?}"
+    );
+    // without the housing damper the offset angle no longer matters to the whirl, and the
+    // onset is much later: the α trend and the low onset both come from c_phi
+    let free: Vec<f64> = [0.0, 0.1, 0.3].iter().map(|&a| onset(a, 0.0)).collect();
+    let (min, max) = free
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(l, u), &v| (l.min(v), u.max(v)));
+    assert!(
+        (max - min) / min < 0.1 && min > 1.5 * h[2],
+        "c_phi = 0: whirl onset {free:?} for α = 0, 0.1, 0.3 (nominal c_phi: {h:?})"
+    );
+}
+
+#[test]
+fn torque_plate_stiffness_moves_whirl_little() {
+    // paper Figs. 43–46: whirl only in a window of backplate stiffness K_rr; here the whirl is a
+    // tilt mode with no axial motion, and K_rr acts on the rotor's axial position only, so
+    // softening or stiffening it never removes the whirl (documented difference)
+    let dae = load(&[]);
+    let ks = [1e7, 1e8, 3e8, 1e9, 3e9];
+    let h: Vec<f64> = ks
+        .iter()
+        .map(|&k| {
+            whirl_onset(&dae, &[("K_rr", k)], 1.5)
+                .unwrap_or_else(|| panic!("whirl below μ = 1.5 at K_rr = {k}"))
+        })
+        .collect();
+    assert!(
+        h.windows(2).all(|w| w[1] <= w[0] + 1e-3) && (h[0] - h[4]) / h[4] < 0.15,
+        "whirl at every K_rr from 1e7 to 3e9 N/m, onset μ_H {h:?} varying little and monotonically"
+    );
+    let m = modes_with(&dae, &[("mu", 1.0)]);
+    let growing = unstable_in(&m, WHIRL);
+    let axial: f64 = growing
+        .first()
+        .expect("the whirl is unstable at μ = 1")
+        .participation
+        .iter()
+        .filter(|(n, _)| n == "xs" || n == "xr")
+        .map(|(_, v)| v)
+        .sum();
+    assert!(
+        axial < 0.01,
+        "the whirl mode has almost no axial (stator/rotor x) motion: share {axial:.4}"
+    );
+}
+
+#[test]
+fn printed_rod_law_gives_the_papers_pressure_trend() {
+    // models/brakes/sinou_whirl_printed_rod.json: the paper's eq. 15 as printed (BrakeRod law
+    // `sinou`), whose housing torsion loads the stack axially and in tilt without the reverse
+    // coupling — a pressure-independent circulatory term — with a soft stack. Against such a term
+    // the contact stiffness k_c = σ'(d), which grows with pressure, is stabilising, so the
+    // whirl onset passes through a minimum and then rises with pressure, as the paper's Fig. 27
+    // (P/P_max > 0.2: rising Hopf point; lower pressure: smaller unstable zone)
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("models/brakes/sinou_whirl_printed_rod.json");
+    let (_, dae) = kirchhoff::cli::load(&path).expect("the printed-law variant loads");
+    let onset = |p: f64| {
+        whirl_onset(&dae, &[("P", p)], 1.5)
+            .unwrap_or_else(|| panic!("printed law: whirl below μ = 1.5 at P = {p}"))
+    };
+    let (low, mid, high) = (onset(3e6), onset(9e6), onset(20e6));
+    assert!(
+        low > mid && high > 1.3 * mid,
+        "printed law: whirl onset μ_H = {low:.4}, {mid:.4}, {high:.4} at 3, 9, 20 MPa — a minimum, \
+         then rising with pressure"
+    );
+    assert!(
+        whirl_onset(&dae, &[("alpha", 0.0)], 1.5).is_none(),
+        "printed law at α = 0 (where it equals the rod law): no whirl up to μ = 1.5, the whirl \
+         comes from the law's sinα circulatory term"
+    );
+    // the same values with the conservative rod law: no whirl at all — the trend belongs to the
+    // printed law, not to the parameter values
+    let rod = format!(
+        r#"{{ "format": "kirchhoff/1", "extends": {:?}, "name": "printed_values_rod_law",
+             "components": {{ "rod": {{ "type": "brake.BrakeRod", "params": {{
+               "K_rod": "=K_rod", "alpha": "=alpha", "R_e": "=R_e", "d_e": "=d_e",
+               "law": "rod" }} }} }} }}"#,
+        path.to_str().expect("utf-8 path")
+    );
+    let tmp = std::env::temp_dir().join(format!("sinou_printed_rod_{}.json", std::process::id()));
+    std::fs::write(&tmp, rod).unwrap();
+    let loaded = kirchhoff::cli::load(&tmp);
+    std::fs::remove_file(&tmp).ok();
+    let (_, conservative) = loaded.expect("the rod-law twin loads");
+    for p in [3e6, 9e6] {
+        assert!(
+            whirl_onset(&conservative, &[("P", p)], 1.5).is_none(),
+            "same values, conservative rod law: no whirl up to μ = 1.5 at P = {p}"
+        );
+    }
 }

@@ -24,7 +24,11 @@
 //! `--flatten-only` times only loading and flattening (a scaling study);
 //! `--equations` prints the flattened rows of each chain and exits;
 //! `--ftz` sets the x86 flush-to-zero / denormals-are-zero flags first (a
-//! diagnosis: how much of the time goes to subnormal arithmetic).
+//! diagnosis: how much of the time goes to subnormal arithmetic);
+//! `--calls K` makes K calls of each evaluation (full and prepared rhs and
+//! Jacobian, hand-written rhs and Jacobian) in functions named `count_*` and
+//! exits: run it under `valgrind --tool=callgrind` for instruction counts
+//! per call (stable where wall times are not).
 //! This is a benchmark, not a test: nothing here asserts on time.
 
 use std::collections::HashMap;
@@ -343,8 +347,9 @@ enum InstrShape {
 /// Instruction counts of the residual and Jacobian tapes, recompiled here
 /// from the Dae's public expressions (the Dae's own tapes are private; the
 /// compilation is deterministic, and the larger count is checked against
-/// `Dae::scratch_len`).
-fn tape_sizes(dae: &Dae) -> (usize, usize) {
+/// `Dae::scratch_len`), and the time Cranelift takes to compile each to
+/// native code (ms; `None` when the tapes stay interpreted).
+fn tape_sizes(dae: &Dae) -> ((usize, usize), Option<(f64, f64)>) {
     let mut index_of: HashMap<u32, u32> = HashMap::new();
     for (i, s) in dae.states.iter().enumerate() {
         match dae.pool.node(dae.variables[&s.name]) {
@@ -362,10 +367,16 @@ fn tape_sizes(dae: &Dae) -> (usize, usize) {
     };
     let events = HashMap::new();
     let tb = TapeBuilder::new(&dae.pool, &load, &events);
-    let rhs = tb.compile(&dae.rows).expect("rhs tape").n_registers();
+    let rhs = tb.compile(&dae.rows).expect("rhs tape");
     let jac_exprs: Vec<ExprId> = dae.jac.iter().map(|&(_, _, e)| e).collect();
-    let jac = tb.compile(&jac_exprs).expect("jacobian tape").n_registers();
-    (rhs, jac)
+    let jac = tb.compile(&jac_exprs).expect("jacobian tape");
+    let compile_ms = |t: &kirchhoff::symbolic::Tape| {
+        let start = Instant::now();
+        t.compile_native()
+            .then(|| start.elapsed().as_secs_f64() * 1e3)
+    };
+    let native = compile_ms(&rhs).zip(compile_ms(&jac));
+    ((rhs.n_registers(), jac.n_registers()), native)
 }
 
 /// Instruction mix of a tape compiled from `roots` (one instruction per
@@ -418,6 +429,12 @@ struct Row {
     jac_ns: f64,
     hand_jac_ns: f64,
     jac_diff: f64,
+    /// `*_prepared` calls: the prelude (parameter-only part) evaluated once
+    /// beforehand, as the transient does.
+    rhs_prep_ns: f64,
+    jac_prep_ns: f64,
+    /// Cranelift compile time of the rhs and Jacobian tapes, ms.
+    compile_ms: Option<(f64, f64)>,
     nnz: usize,
     tape_instrs: (usize, usize),
     rhs_mix: (usize, usize, usize, usize),
@@ -490,10 +507,20 @@ fn bench(n: usize, transient: bool, quick: bool) -> Row {
     let (varied, p_varied) = varied_parameters(&dae, n, &mut seed);
     let (d1, j1) = compare(&dae, &dae.p, &chain, &hand_index, &y_hand, &mut regs);
     let (d2, j2) = compare(&dae, &p_varied, &varied, &hand_index, &y_hand, &mut regs);
-    let (rhs_diff, jac_diff) = (d1.max(d2), j1.max(j2));
+    // enough calls for the tapes to be compiled to native code (unless
+    // KIRCHHOFF_NO_JIT=1), outside the timings; then compare again
+    let mut out = vec![0.0; size];
+    let nnz = dae.jac.len();
+    let mut jv = vec![0.0; nnz];
+    for _ in 0..1000 {
+        dae.rhs(0.0, &y, &dae.p, None, &mut regs, &mut out);
+        dae.jacobian(0.0, &y, &dae.p, None, &mut regs, &mut jv);
+    }
+    let (d3, j3) = compare(&dae, &dae.p, &chain, &hand_index, &y_hand, &mut regs);
+    let (d4, j4) = compare(&dae, &p_varied, &varied, &hand_index, &y_hand, &mut regs);
+    let (rhs_diff, jac_diff) = (d1.max(d2).max(d3).max(d4), j1.max(j2).max(j3).max(j4));
 
     // ---- one residual evaluation
-    let mut out = vec![0.0; size];
     let mut out_hand = vec![0.0; 2 * n];
     let rhs_ns = time_call(
         || {
@@ -520,8 +547,6 @@ fn bench(n: usize, transient: bool, quick: bool) -> Row {
     );
 
     // ---- one Jacobian evaluation
-    let nnz = dae.jac.len();
-    let mut jv = vec![0.0; nnz];
     let mut jv_hand = vec![0.0; chain.jac_pattern().len()];
     let jac_ns = time_call(
         || {
@@ -547,7 +572,42 @@ fn bench(n: usize, transient: bool, quick: bool) -> Row {
         samples,
     );
 
-    let tape_instrs = tape_sizes(&dae);
+    // ---- the prepared calls the transient makes (each tape its own registers)
+    let (mut rr, mut jr) = (regs.clone(), regs.clone());
+    dae.prepare_rhs(&dae.p, &mut rr);
+    dae.prepare_jacobian(&dae.p, &mut jr);
+    let rhs_prep_ns = time_call(
+        || {
+            dae.rhs_prepared(
+                0.0,
+                black_box(&y),
+                &dae.p,
+                None,
+                black_box(&mut rr),
+                &mut out,
+            );
+            black_box(&mut out);
+        },
+        batch,
+        samples,
+    );
+    let jac_prep_ns = time_call(
+        || {
+            dae.jacobian_prepared(
+                0.0,
+                black_box(&y),
+                &dae.p,
+                None,
+                black_box(&mut jr),
+                &mut jv,
+            );
+            black_box(&mut jv);
+        },
+        batch,
+        samples,
+    );
+
+    let (tape_instrs, compile_ms) = tape_sizes(&dae);
     assert_eq!(
         tape_instrs.0.max(tape_instrs.1),
         dae.scratch_len(),
@@ -611,6 +671,9 @@ fn bench(n: usize, transient: bool, quick: bool) -> Row {
         jac_ns,
         hand_jac_ns,
         jac_diff,
+        rhs_prep_ns,
+        jac_prep_ns,
+        compile_ms,
         nnz,
         tape_instrs,
         rhs_mix: tape_mix(&dae, &dae.rows),
@@ -621,6 +684,97 @@ fn bench(n: usize, transient: bool, quick: bool) -> Row {
         pool_nodes: dae.pool.len(),
         transient,
     }
+}
+
+/// `k` calls of each evaluation, each loop in its own function so that
+/// callgrind's inclusive count of `count_*` divided by `k` is the cost of one
+/// call (after 1000 warm-up calls, which compile the tapes to native code).
+fn count_calls(n: usize, k: usize) {
+    let dae =
+        flatten(&load_str(&netlist(n), Path::new("chain.json")).expect("load")).expect("flatten");
+    let chain = Chain::new(n);
+    let y = vec![0.001; dae.size()];
+    let mut regs = vec![0.0; dae.scratch_len().max(1)];
+    let mut out = vec![0.0; dae.size()];
+    let mut jv = vec![0.0; dae.jac.len()];
+    let mut jv_hand = vec![0.0; chain.jac_pattern().len()];
+    for _ in 0..1000 {
+        dae.rhs(0.0, &y, &dae.p, None, &mut regs, &mut out);
+        dae.jacobian(0.0, &y, &dae.p, None, &mut regs, &mut jv);
+    }
+    #[inline(never)]
+    fn count_rhs_full(dae: &Dae, k: usize, y: &[f64], regs: &mut [f64], out: &mut [f64]) {
+        for _ in 0..k {
+            dae.rhs(
+                0.0,
+                black_box(y),
+                &dae.p,
+                None,
+                black_box(&mut *regs),
+                &mut *out,
+            );
+        }
+    }
+    #[inline(never)]
+    fn count_rhs_prepared(dae: &Dae, k: usize, y: &[f64], regs: &mut [f64], out: &mut [f64]) {
+        dae.prepare_rhs(&dae.p, regs);
+        for _ in 0..k {
+            dae.rhs_prepared(
+                0.0,
+                black_box(y),
+                &dae.p,
+                None,
+                black_box(&mut *regs),
+                &mut *out,
+            );
+        }
+    }
+    #[inline(never)]
+    fn count_jac_full(dae: &Dae, k: usize, y: &[f64], regs: &mut [f64], out: &mut [f64]) {
+        for _ in 0..k {
+            dae.jacobian(
+                0.0,
+                black_box(y),
+                &dae.p,
+                None,
+                black_box(&mut *regs),
+                &mut *out,
+            );
+        }
+    }
+    #[inline(never)]
+    fn count_jac_prepared(dae: &Dae, k: usize, y: &[f64], regs: &mut [f64], out: &mut [f64]) {
+        dae.prepare_jacobian(&dae.p, regs);
+        for _ in 0..k {
+            dae.jacobian_prepared(
+                0.0,
+                black_box(y),
+                &dae.p,
+                None,
+                black_box(&mut *regs),
+                &mut *out,
+            );
+        }
+    }
+    #[inline(never)]
+    fn count_hand_rhs(chain: &Chain, k: usize, y: &[f64], out: &mut [f64]) {
+        for _ in 0..k {
+            chain.rhs(black_box(y), &mut *out);
+        }
+    }
+    #[inline(never)]
+    fn count_hand_jac(chain: &Chain, k: usize, out: &mut [f64]) {
+        for _ in 0..k {
+            chain.jacobian(black_box(&mut *out));
+        }
+    }
+    count_rhs_full(&dae, k, &y, &mut regs, &mut out);
+    count_rhs_prepared(&dae, k, &y, &mut regs, &mut out);
+    count_jac_full(&dae, k, &y, &mut regs, &mut jv);
+    count_jac_prepared(&dae, k, &y, &mut regs, &mut jv);
+    count_hand_rhs(&chain, k, &y, &mut out);
+    count_hand_jac(&chain, k, &mut jv_hand);
+    println!("N = {n}: {k} calls of each done");
 }
 
 /// Loading and flattening alone, for chain lengths beyond the main table.
@@ -685,8 +839,11 @@ fn with_ftz<T>(f: impl FnOnce() -> T) -> Option<T> {
 fn main() {
     let mut ns = Vec::new();
     let (mut transient, mut quick, mut flatten_only, mut equations) = (true, false, false, false);
-    for a in std::env::args().skip(1) {
+    let mut calls: Option<usize> = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
         match a.as_str() {
+            "--calls" => calls = args.next().and_then(|k| k.parse().ok()),
             "--flatten-only" => flatten_only = true,
             "--equations" => equations = true,
             "--ftz" => flush_subnormals_to_zero(),
@@ -715,6 +872,12 @@ fn main() {
     }
     if flatten_only {
         flatten_scaling(&ns, quick);
+        return;
+    }
+    if let Some(k) = calls {
+        for &n in &ns {
+            count_calls(n, k);
+        }
         return;
     }
     let instr = std::mem::size_of::<InstrShape>();
@@ -748,6 +911,33 @@ fn main() {
             tape_kib,
         );
         rows.push(r);
+    }
+
+    println!();
+    println!(
+        "evaluation, ours / hand-written (full: prelude + per-call part, as `Dae::rhs`; prepared: per-call part, as the transient):"
+    );
+    println!();
+    println!("| N | code | rhs ns full | prepared | hand | ratio full | ratio prepared | jac ns full | prepared | hand | ratio full | ratio prepared | compile ms rhs + jac |");
+    println!("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in &rows {
+        println!(
+            "| {} | {} | {:.0} | {:.0} | {:.0} | {:.2} | {:.2} | {:.0} | {:.0} | {:.0} | {:.2} | {:.2} | {} |",
+            r.n,
+            if r.compile_ms.is_some() { "native" } else { "interpreted" },
+            r.rhs_ns,
+            r.rhs_prep_ns,
+            r.hand_rhs_ns,
+            r.rhs_ns / r.hand_rhs_ns,
+            r.rhs_prep_ns / r.hand_rhs_ns,
+            r.jac_ns,
+            r.jac_prep_ns,
+            r.hand_jac_ns,
+            r.jac_ns / r.hand_jac_ns,
+            r.jac_prep_ns / r.hand_jac_ns,
+            r.compile_ms
+                .map_or("-".to_string(), |(a, b)| format!("{a:.2} + {b:.2}")),
+        );
     }
 
     println!();

@@ -20,6 +20,8 @@
 //!   evaluated without walking the tree.
 
 mod diff;
+#[cfg(feature = "jit")]
+mod jit;
 mod node;
 mod print;
 mod tape;

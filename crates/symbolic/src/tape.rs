@@ -20,7 +20,7 @@ pub enum Load {
 }
 
 #[derive(Clone, Copy, Debug)]
-enum Instr {
+pub(crate) enum Instr {
     Const(f64),
     Y(u32),
     P(u32),
@@ -36,13 +36,94 @@ enum Instr {
 /// constants and run-constant parameters form a prelude, evaluated once per
 /// parameter set ([`Tape::prepare`]); the rest is evaluated on every call
 /// ([`Tape::eval_prepared`]). [`Tape::eval`] does both.
+///
+/// With the default `jit` feature a tape that has been evaluated often
+/// enough is compiled to native code (see [`Tape::compile_native`]), which
+/// then serves the same calls with the same values; `KIRCHHOFF_NO_JIT=1`
+/// keeps every tape interpreted.
 #[derive(Clone, Debug)]
 pub struct Tape {
     /// (destination register, instruction), in dependency order.
-    pre: Vec<(u32, Instr)>,
+    pub(crate) pre: Vec<(u32, Instr)>,
     main: Vec<(u32, Instr)>,
     n_regs: usize,
     outputs: Vec<u32>,
+    #[cfg(feature = "jit")]
+    native: native::Slot,
+}
+
+/// Native code of a tape: compiled lazily, once the interpreter has done
+/// enough of the tape's work to pay for compiling it.
+#[cfg(feature = "jit")]
+pub(crate) mod native {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    use std::sync::{Arc, OnceLock};
+
+    use crate::jit::Native;
+
+    /// Instructions the interpreter runs on a tape before it is compiled.
+    /// Cranelift takes about 1 µs per instruction here (measured by
+    /// benches/chain.rs; docs/performance.md) and the interpreter about
+    /// 2.6 ns, so compiling after 400 full evaluations costs at most about
+    /// as much as it has already spent, and tapes evaluated only a few times
+    /// (outputs, start-up, one-off analyses) are never compiled.
+    pub(super) const WORK_BEFORE_COMPILE: u64 = 400;
+    /// Tapes shorter than this stay interpreted: a call costs little more
+    /// than the native call would.
+    pub(super) const MIN_INSTRUCTIONS: usize = 8;
+
+    /// Calls served by native preludes and main parts (tests check the native path really runs).
+    #[cfg(test)]
+    pub(crate) static NATIVE_CALLS: (AtomicU64, AtomicU64) = (AtomicU64::new(0), AtomicU64::new(0));
+
+    /// Whether native code may be used at all (`KIRCHHOFF_NO_JIT=1` forbids it).
+    pub(super) fn enabled() -> bool {
+        static ON: OnceLock<bool> = OnceLock::new();
+        *ON.get_or_init(|| {
+            std::env::var("KIRCHHOFF_NO_JIT").map_or(true, |v| v.is_empty() || v == "0")
+        })
+    }
+
+    #[derive(Default)]
+    pub(super) struct Slot {
+        pub(super) code: OnceLock<Option<Arc<Native>>>,
+        /// Interpreted work so far, in instructions (racy counting is fine: it only times the compile).
+        pub(super) work: AtomicU64,
+    }
+
+    impl Slot {
+        /// Count `work` interpreted instructions; true when it is time to compile.
+        #[inline]
+        pub(super) fn tick(&self, work: usize, size: usize) -> bool {
+            let w = self.work.load(Ordering::Relaxed) + work as u64;
+            self.work.store(w, Ordering::Relaxed);
+            w >= WORK_BEFORE_COMPILE * size as u64
+        }
+    }
+
+    impl Clone for Slot {
+        fn clone(&self) -> Self {
+            let code = OnceLock::new();
+            if let Some(c) = self.code.get() {
+                let _ = code.set(c.clone());
+            }
+            Slot {
+                code,
+                work: AtomicU64::new(self.work.load(Ordering::Relaxed)),
+            }
+        }
+    }
+
+    impl std::fmt::Debug for Slot {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            let state = match self.code.get() {
+                None => "not compiled",
+                Some(None) => "interpreted",
+                Some(Some(_)) => "native",
+            };
+            f.write_str(state)
+        }
+    }
 }
 
 /// Builds tapes from expressions of one pool.
@@ -130,6 +211,8 @@ impl<'a> TapeBuilder<'a> {
             main,
             n_regs: constant.len(),
             outputs,
+            #[cfg(feature = "jit")]
+            native: Default::default(),
         })
     }
 }
@@ -177,6 +260,34 @@ impl Tape {
 
     /// Evaluate the prelude (parameter-only arithmetic) into `regs`; call again when parameters change.
     pub fn prepare(&self, p: &[f64], regs: &mut [f64]) {
+        #[cfg(feature = "jit")]
+        if let Some(n) = self.native(self.pre.len()) {
+            if n.fits_prelude(p, regs) {
+                #[cfg(test)]
+                native::NATIVE_CALLS
+                    .0
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                // SAFETY: `fits` checked every index the code reads or writes;
+                // the prelude reads only `p` and writes only `regs`.
+                for f in &n.pre {
+                    unsafe {
+                        f(
+                            0.0,
+                            std::ptr::null(),
+                            p.as_ptr(),
+                            std::ptr::null(),
+                            regs.as_mut_ptr(),
+                            std::ptr::null_mut(),
+                        )
+                    };
+                }
+                return;
+            }
+        }
+        self.prepare_interpreted(p, regs);
+    }
+
+    pub(crate) fn prepare_interpreted(&self, p: &[f64], regs: &mut [f64]) {
         for &(r, ins) in &self.pre {
             regs[r as usize] = step(ins, 0.0, &[], p, None, regs);
         }
@@ -194,6 +305,44 @@ impl Tape {
         out: &mut [f64],
     ) {
         debug_assert!(regs.len() >= self.n_regs);
+        #[cfg(feature = "jit")]
+        if let Some(n) = self.native(self.main.len()) {
+            if n.fits(y, p, modes, regs, out) {
+                #[cfg(test)]
+                native::NATIVE_CALLS
+                    .1
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                // SAFETY: `fits` checked the length of every slice against
+                // the largest index the code reads or writes; `bool` is one
+                // byte, 0 or 1.
+                let modes = modes.map_or(std::ptr::null(), |m| m.as_ptr().cast::<u8>());
+                for f in &n.main {
+                    unsafe {
+                        f(
+                            t,
+                            y.as_ptr(),
+                            p.as_ptr(),
+                            modes,
+                            regs.as_mut_ptr(),
+                            out.as_mut_ptr(),
+                        )
+                    };
+                }
+                return;
+            }
+        }
+        self.interpret(t, y, p, modes, regs, out);
+    }
+
+    pub(crate) fn interpret(
+        &self,
+        t: f64,
+        y: &[f64],
+        p: &[f64],
+        modes: Option<&[bool]>,
+        regs: &mut [f64],
+        out: &mut [f64],
+    ) {
         for &(r, ins) in &self.main {
             regs[r as usize] = step(ins, t, y, p, modes, regs);
         }
@@ -217,6 +366,56 @@ impl Tape {
     ) {
         self.prepare(p, regs);
         self.eval_prepared(t, y, p, modes, regs, out);
+    }
+
+    /// The native code, if compiled; counts `work` interpreted instructions
+    /// towards compiling it and compiles when they are enough.
+    #[cfg(feature = "jit")]
+    #[inline]
+    fn native(&self, work: usize) -> Option<&crate::jit::Native> {
+        if let Some(c) = self.native.code.get() {
+            return c.as_deref();
+        }
+        let size = self.pre.len() + self.main.len();
+        if size < native::MIN_INSTRUCTIONS || !native::enabled() || !self.native.tick(work, size) {
+            return None;
+        }
+        self.compile_now()
+    }
+
+    #[cfg(feature = "jit")]
+    #[cold]
+    fn compile_now(&self) -> Option<&crate::jit::Native> {
+        self.native
+            .code
+            .get_or_init(|| {
+                crate::jit::compile(&self.pre, &self.main, self.n_regs, &self.outputs)
+                    .ok()
+                    .map(std::sync::Arc::new)
+            })
+            .as_deref()
+    }
+
+    /// Compile the tape to native code now instead of after enough
+    /// interpreted calls; false when it stays interpreted (no `jit`
+    /// feature, `KIRCHHOFF_NO_JIT=1`, or a target Cranelift does not support).
+    pub fn compile_native(&self) -> bool {
+        #[cfg(feature = "jit")]
+        {
+            native::enabled() && self.compile_now().is_some()
+        }
+        #[cfg(not(feature = "jit"))]
+        false
+    }
+
+    /// Whether calls run native code.
+    pub fn is_native(&self) -> bool {
+        #[cfg(feature = "jit")]
+        {
+            matches!(self.native.code.get(), Some(Some(_)))
+        }
+        #[cfg(not(feature = "jit"))]
+        false
     }
 }
 

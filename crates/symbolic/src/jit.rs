@@ -667,10 +667,14 @@ mod tests {
                 .compile(&roots)
                 .unwrap();
             let native = tape.clone();
-            assert!(
+            assert_eq!(
                 native.compile_native(),
-                "case {case}: Cranelift supports this host"
+                crate::tape::native::enabled(),
+                "case {case}: Cranelift supports this host; KIRCHHOFF_NO_JIT=1 refuses"
             );
+            if !native.is_native() {
+                return;
+            }
             let n_modes = events.len();
             let calls = |i: usize| {
                 let c = &crate::tape::native::NATIVE_CALLS;
@@ -727,7 +731,13 @@ mod tests {
         };
         let ev = HashMap::new();
         let tape = TapeBuilder::new(&pool, &load, &ev).compile(&[e]).unwrap();
-        assert!(tape.compile_native());
+        if !tape.compile_native() {
+            assert!(
+                !crate::tape::native::enabled(),
+                "only KIRCHHOFF_NO_JIT=1 refuses"
+            );
+            return;
+        }
         let mut regs = vec![0.0; tape.n_registers()];
         let mut out = [0.0];
         tape.eval(

@@ -77,7 +77,7 @@ pub(crate) mod native {
     pub(crate) static NATIVE_CALLS: (AtomicU64, AtomicU64) = (AtomicU64::new(0), AtomicU64::new(0));
 
     /// Whether native code may be used at all (`KIRCHHOFF_NO_JIT=1` forbids it).
-    pub(super) fn enabled() -> bool {
+    pub(crate) fn enabled() -> bool {
         static ON: OnceLock<bool> = OnceLock::new();
         *ON.get_or_init(|| {
             std::env::var("KIRCHHOFF_NO_JIT").map_or(true, |v| v.is_empty() || v == "0")
@@ -530,5 +530,48 @@ mod tests {
             TapeBuilder::new(&p, &load, &ev).compile(&[x]).unwrap_err(),
             Leaf::Var(7)
         );
+    }
+
+    /// A tape runs interpreted until the interpreter has done 400 times its
+    /// length in work, then natively; tiny tapes and `KIRCHHOFF_NO_JIT=1`
+    /// stay interpreted. The values never change.
+    #[cfg(feature = "jit")]
+    #[test]
+    fn a_tape_is_compiled_after_enough_interpreted_work() {
+        let mut p = Pool::new();
+        let mut e = p.var(0);
+        for i in 0..12 {
+            let k = p.param(i % 3);
+            let m = p.mul(e, k);
+            e = p.add(m, e);
+        }
+        let load = |l: Leaf| match l {
+            Leaf::Var(0) => Some(Load::Y(0)),
+            Leaf::Param(i) => Some(Load::P(i)),
+            _ => None,
+        };
+        let ev = HashMap::new();
+        let tape = TapeBuilder::new(&p, &load, &ev).compile(&[e]).unwrap();
+        let size = tape.pre.len() + tape.main.len();
+        assert!(size >= native::MIN_INSTRUCTIONS, "long enough to compile");
+        let mut regs = vec![0.0; tape.n_registers()];
+        let (mut out, mut first) = ([0.0], None);
+        let calls = native::WORK_BEFORE_COMPILE as usize;
+        for i in 0..calls + 1 {
+            assert_eq!(
+                tape.is_native(),
+                native::enabled() && i == calls,
+                "call {i}: compiled exactly when the work reaches {calls} full evaluations"
+            );
+            tape.eval(0.0, &[0.7], &[0.1, -0.2, 0.3], None, &mut regs, &mut out);
+            assert_eq!(*first.get_or_insert(out[0]), out[0], "same value natively");
+        }
+        // a tape of one load stays interpreted however often it runs
+        let x = p.var(0);
+        let tiny = TapeBuilder::new(&p, &load, &ev).compile(&[x]).unwrap();
+        for _ in 0..10 * calls {
+            tiny.eval(0.0, &[0.7], &[], None, &mut regs, &mut out);
+        }
+        assert!(!tiny.is_native(), "too short to be worth compiling");
     }
 }

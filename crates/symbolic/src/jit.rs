@@ -5,11 +5,11 @@
 //! `fn(t, y, p, modes, regs, out)`:
 //!
 //! - the *prelude* (parameter-only arithmetic) stores into `regs` the
-//!   prelude registers the main part or the outputs read (the interpreter's
+//!   prelude results the main part or the outputs read (the interpreter's
 //!   [`Tape::prepare`](crate::Tape::prepare) stores all);
 //! - the *main* part keeps its values in machine registers (SSA values, spilled
-//!   by the register allocator as needed), reads prelude registers from `regs`
-//!   and stores the outputs into `out`.
+//!   by the register allocator as needed), reads prelude results from `regs`
+//!   and parameters from `p` directly, and stores the outputs into `out`.
 //!
 //! Every operation gives the interpreter's value bit for bit: arithmetic,
 //! `sqrt`, `abs` and negation are the IEEE operations themselves; min/max,
@@ -137,6 +137,18 @@ fn new_module() -> Result<JITModule, JitError> {
 /// through `regs`.
 const CHUNK: usize = 1024;
 
+/// Tests set a small chunk to exercise values passed between chunks (any
+/// chunk size gives the same values, so concurrent tests may share it).
+#[cfg(test)]
+static TEST_CHUNK: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(CHUNK);
+
+fn chunk_len() -> usize {
+    #[cfg(test)]
+    return TEST_CHUNK.load(std::sync::atomic::Ordering::Relaxed);
+    #[cfg(not(test))]
+    CHUNK
+}
+
 /// Compile a tape's prelude and main part.
 pub(crate) fn compile(
     pre: &[(u32, Instr)],
@@ -144,6 +156,7 @@ pub(crate) fn compile(
     n_regs: usize,
     outputs: &[u32],
 ) -> Result<Native, JitError> {
+    let chunk = chunk_len();
     let mut module = new_module()?;
     let ptr = module.target_config().pointer_type();
     let mut sig = module.make_signature();
@@ -158,51 +171,64 @@ pub(crate) fn compile(
             konst[r as usize] = Some(c);
         }
     }
-    // main-part registers a later chunk reads (or that are outputs of an
-    // earlier chunk than the last) are stored to `regs`
-    let n_chunks = main.len().div_ceil(CHUNK).max(1);
+    // leaves (loads of y and p, time, constants) are emitted where they are
+    // used, each use its own load: a load with one use folds into the
+    // arithmetic instruction, and nothing long-lived is left for the
+    // register allocator to spill (keeping each leaf in a register from its
+    // first to its last use doubled the stores at N = 1000)
+    let mut inline: Vec<Option<Instr>> = vec![None; n_regs];
+    for &(r, ins) in pre.iter().chain(main) {
+        if matches!(ins, Instr::P(_) | Instr::Const(_) | Instr::Y(_) | Instr::T) {
+            inline[r as usize] = Some(ins);
+        }
+    }
+    // registers another chunk reads are stored to `regs`: main-part values a
+    // later main chunk reads, prelude values the main part or a later prelude
+    // chunk reads
     let mut chunk_of: Vec<u32> = vec![u32::MAX; n_regs];
     for (i, &(r, _)) in main.iter().enumerate() {
-        chunk_of[r as usize] = (i / CHUNK) as u32;
-    }
-    let mut spill = vec![false; n_regs];
-    for (i, &(_, ins)) in main.iter().enumerate() {
-        let c = (i / CHUNK) as u32;
-        for o in operands(ins).into_iter().flatten() {
-            let oc = chunk_of[o as usize];
-            if oc != u32::MAX && oc < c {
-                spill[o as usize] = true;
-            }
-        }
-    }
-    for &r in outputs {
-        let oc = chunk_of[r as usize];
-        if oc == u32::MAX || (oc as usize) + 1 < n_chunks {
-            spill[r as usize] = true;
-        }
+        chunk_of[r as usize] = (i / chunk) as u32;
     }
     let mut pre_chunk: Vec<u32> = vec![u32::MAX; n_regs];
     for (i, &(r, _)) in pre.iter().enumerate() {
-        pre_chunk[r as usize] = (i / CHUNK) as u32;
+        pre_chunk[r as usize] = (i / chunk) as u32;
     }
-    let pre_chunk_of = |_: &[(u32, Instr)], o: u32| {
-        let c = pre_chunk[o as usize];
-        (c != u32::MAX).then_some(c as usize)
-    };
-    // the prelude stores what the main part and the outputs read, and what
-    // a later prelude chunk reads (the other prelude registers are never read)
-    for (i, &(_, ins)) in pre.iter().enumerate() {
+    let mut spill = vec![false; n_regs];
+    for (i, &(_, ins)) in main.iter().enumerate() {
+        let c = (i / chunk) as u32;
         for o in operands(ins).into_iter().flatten() {
-            if pre_chunk_of(pre, o).is_some_and(|c| c < i / CHUNK) {
+            let oc = chunk_of[o as usize];
+            if oc == u32::MAX || oc < c {
                 spill[o as usize] = true;
             }
         }
     }
-    for &(_, ins) in main {
+    for (i, &(_, ins)) in pre.iter().enumerate() {
         for o in operands(ins).into_iter().flatten() {
-            if chunk_of[o as usize] == u32::MAX {
+            if (pre_chunk[o as usize] as usize) < i / chunk {
                 spill[o as usize] = true;
             }
+        }
+    }
+    // each output is stored as soon as its main chunk computes it (keeping it
+    // in a register to the end of the chunk made the register allocator
+    // spill), or at the end of the last chunk when it is a leaf or the
+    // prelude computes it
+    let mut out_of: Vec<Vec<usize>> = vec![Vec::new(); n_regs];
+    let mut late: Vec<(usize, u32)> = Vec::new();
+    for (i, &r) in outputs.iter().enumerate() {
+        if chunk_of[r as usize] != u32::MAX && inline[r as usize].is_none() {
+            out_of[r as usize].push(i);
+        } else {
+            if inline[r as usize].is_none() {
+                spill[r as usize] = true;
+            }
+            late.push((i, r));
+        }
+    }
+    for (r, s) in spill.iter_mut().enumerate() {
+        if inline[r].is_some() {
+            *s = false;
         }
     }
     let mut need = Needs::default();
@@ -212,17 +238,16 @@ pub(crate) fn compile(
     let pre_chunks: Vec<&[(u32, Instr)]> = if pre.is_empty() {
         vec![&[]]
     } else {
-        pre.chunks(CHUNK).collect()
+        pre.chunks(chunk).collect()
     };
     let main_chunks: Vec<&[(u32, Instr)]> = if main.is_empty() {
         vec![&[]]
     } else {
-        main.chunks(CHUNK).collect()
+        main.chunks(chunk).collect()
     };
     for (is_pre, chunks) in [(true, &pre_chunks), (false, &main_chunks)] {
         for (k, part) in chunks.iter().enumerate() {
             ctx.func.signature = sig.clone();
-            let last = k + 1 == chunks.len();
             emit(
                 &mut ctx,
                 &mut fctx,
@@ -230,8 +255,14 @@ pub(crate) fn compile(
                 part,
                 Role {
                     is_pre,
-                    outputs: (!is_pre && last).then_some(outputs),
+                    outputs: if !is_pre && k + 1 == chunks.len() {
+                        &late
+                    } else {
+                        &[]
+                    },
+                    out_of: if is_pre { &[] } else { &out_of },
                     spill: &spill,
+                    inline: &inline,
                 },
                 n_regs,
                 &konst,
@@ -274,12 +305,16 @@ fn operands(ins: Instr) -> [Option<u32>; 3] {
 }
 
 /// What a chunk is: part of the prelude or of the main part; it stores the
-/// registers marked in `spill` (those another chunk reads) and, if it is
-/// the main part's last chunk, the outputs.
+/// registers marked in `spill` (those another chunk reads), the outputs it
+/// computes (`out_of`) and, at its end, `outputs` (index in `out`,
+/// register); it reads the leaves marked in `inline` where they are used.
 struct Role<'a> {
     is_pre: bool,
-    outputs: Option<&'a [u32]>,
+    outputs: &'a [(usize, u32)],
+    /// Output indices of each register computed by the main part.
+    out_of: &'a [Vec<usize>],
     spill: &'a [bool],
+    inline: &'a [Option<Instr>],
 }
 
 #[derive(Default)]
@@ -309,8 +344,12 @@ fn emit(
     let (t, y, p, modes, regs, out) = (
         params[0], params[1], params[2], params[3], params[4], params[5],
     );
-    // y, p, modes and the prelude registers do not change during a call
+    // y, p, modes and the prelude registers do not change during a call;
+    // loads of y, p and `regs` are not marked read-only, so that the
+    // optimiser does not merge the loads of one address into one long-lived
+    // value
     let ro = MemFlags::trusted().with_readonly();
+    let ld = MemFlags::trusted();
     let rw = MemFlags::trusted();
     let mut un_sig = Signature::new(b.func.signature.call_conv);
     un_sig.params.push(AbiParam::new(types::F64));
@@ -324,6 +363,7 @@ fn emit(
     // value of each register defined in this part, or loaded from `regs` once
     let mut val: Vec<Option<Value>> = vec![None; n_regs];
     let mut zero_one: Option<(Value, Value)> = None;
+    let mut sign_mask: Option<Value> = None;
     let is_pre = role.is_pre;
     let has_modes = if is_pre {
         None
@@ -337,13 +377,19 @@ fn emit(
     macro_rules! get {
         ($r:expr) => {{
             let r = $r as usize;
-            match val[r] {
-                Some(v) => v,
-                None => {
-                    let v = b.ins().load(types::F64, ro, regs, (8 * r) as i32);
-                    val[r] = Some(v);
-                    v
+            match (val[r], role.inline[r]) {
+                (Some(v), _) => v,
+                (None, Some(Instr::P(k))) => {
+                    need.p = need.p.max(k as usize + 1);
+                    b.ins().load(types::F64, ld, p, (8 * k as usize) as i32)
                 }
+                (None, Some(Instr::Y(k))) => {
+                    need.y = need.y.max(k as usize + 1);
+                    b.ins().load(types::F64, ld, y, (8 * k as usize) as i32)
+                }
+                (None, Some(Instr::Const(c))) => b.ins().f64const(c),
+                (None, Some(_)) => t,
+                (None, None) => b.ins().load(types::F64, ld, regs, (8 * r) as i32),
             }
         }};
     }
@@ -365,20 +411,17 @@ fn emit(
 
     for &(r, ins) in part {
         let v = match ins {
-            Instr::Const(c) => b.ins().f64const(c),
-            Instr::Y(k) => {
-                need.y = need.y.max(k as usize + 1);
-                b.ins().load(types::F64, ro, y, (8 * k as usize) as i32)
-            }
-            Instr::P(k) => {
-                need.p = need.p.max(k as usize + 1);
-                b.ins().load(types::F64, ro, p, (8 * k as usize) as i32)
-            }
-            Instr::T => t,
+            // leaves: emitted at each use (see `compile`)
+            Instr::Const(_) | Instr::Y(_) | Instr::P(_) | Instr::T => continue,
             Instr::Un(op, a) => {
                 let x = get!(a);
                 match op {
-                    UnOp::Neg => b.ins().fneg(x),
+                    // x ^ sign bit, the mask made once per chunk (fneg
+                    // would build it at every use), same bits as fneg
+                    UnOp::Neg => {
+                        let m = *sign_mask.get_or_insert_with(|| b.ins().f64const(-0.0));
+                        b.ins().bxor(x, m)
+                    }
                     UnOp::Abs => b.ins().fabs(x),
                     UnOp::Sqrt => b.ins().sqrt(x),
                     UnOp::Sign => {
@@ -501,12 +544,15 @@ fn emit(
         if role.spill[r as usize] {
             b.ins().store(rw, v, regs, (8 * r as usize) as i32);
         }
-    }
-    if let Some(outputs) = role.outputs {
-        for (i, &r) in outputs.iter().enumerate() {
-            let v = get!(r);
-            b.ins().store(rw, v, out, (8 * i) as i32);
+        if let Some(outs) = role.out_of.get(r as usize) {
+            for &i in outs {
+                b.ins().store(rw, v, out, (8 * i) as i32);
+            }
         }
+    }
+    for &(i, r) in role.outputs {
+        let v = get!(r);
+        b.ins().store(rw, v, out, (8 * i) as i32);
     }
     b.ins().return_(&[]);
     b.finalize();
@@ -516,6 +562,7 @@ fn emit(
 mod tests {
     use std::collections::HashMap;
 
+    use super::{CHUNK, TEST_CHUNK};
     use crate::node::{BinOp, ExprId, Leaf, Pool, RelOp, UnOp};
     use crate::tape::{Load, TapeBuilder};
 
@@ -666,6 +713,11 @@ mod tests {
                 .with_varying_params(&varying)
                 .compile(&roots)
                 .unwrap();
+            // every other case with chunks of 7 instructions
+            TEST_CHUNK.store(
+                if case % 2 == 1 { 7 } else { CHUNK },
+                std::sync::atomic::Ordering::Relaxed,
+            );
             let native = tape.clone();
             assert_eq!(
                 native.compile_native(),

@@ -330,6 +330,8 @@ impl Tape {
                 }
                 return;
             }
+            // a native prelude stores only what native code reads
+            self.prepare_interpreted(p, regs);
         }
         self.interpret(t, y, p, modes, regs, out);
     }

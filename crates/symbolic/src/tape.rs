@@ -61,12 +61,13 @@ pub(crate) mod native {
 
     use crate::jit::Native;
 
-    /// Instructions the interpreter runs on a tape before it is compiled.
-    /// Cranelift takes about 1 µs per instruction here (measured by
-    /// benches/chain.rs; docs/performance.md) and the interpreter about
-    /// 2.6 ns, so compiling after 400 full evaluations costs at most about
-    /// as much as it has already spent, and tapes evaluated only a few times
-    /// (outputs, start-up, one-off analyses) are never compiled.
+    /// Instructions the interpreter runs on a tape before it is compiled, in
+    /// units of the tape's length. Cranelift takes 5–10 µs per instruction
+    /// here and the interpreter about 2.6 ns (benches/chain.rs,
+    /// docs/performance.md), so compiling costs what another 2000–4000
+    /// interpreted evaluations would. A transient makes 10⁴ or more; tapes
+    /// evaluated only a few times (outputs, start-up, one-off analyses) are
+    /// never compiled.
     pub(super) const WORK_BEFORE_COMPILE: u64 = 400;
     /// Tapes shorter than this stay interpreted: a call costs little more
     /// than the native call would.

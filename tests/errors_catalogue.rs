@@ -335,6 +335,21 @@ fn netlist_expr_syntax() {
     );
 }
 
+/// An expression too long to evaluate safely (`NetlistError::ExprSyntax`):
+/// 1100 terms in one flat sum exceed the bound of 1000 on a tree's height.
+#[test]
+fn netlist_expr_too_long() {
+    expect(
+        &["check", "tests/fixtures/catalogue/expr_too_long.json"],
+        1,
+        &[
+            "parameters.n",
+            "column 3999",
+            "expression too long: more than 1000 operators in a row",
+        ],
+    );
+}
+
 /// Unknown name in an expression (`NetlistError::UnknownName`).
 #[test]
 fn netlist_unknown_name() {
@@ -1266,6 +1281,58 @@ fn numerical_invalid_option() {
     );
 }
 
+/// Consistent initialisation fails (`SolveError::InitialNewton`): the
+/// algebraic loop y = y² + 1 has no real root.
+#[test]
+fn numerical_initial_newton() {
+    expect(
+        &["simulate", "tests/fixtures/failures/initial_newton.json"],
+        3,
+        &[
+            "numerical failure: consistent initialisation at t = 0 failed",
+            "singular algebraic Jacobian",
+            "largest residuals: square.y = ",
+        ],
+    );
+}
+
+/// Ctrl-C during a sweep (`CliError::Interrupted`): exit 130, the finished
+/// points are written (tests/interrupt.rs checks the CSV itself).
+#[test]
+fn interrupted_sweep() {
+    let child = Command::new(env!("CARGO_BIN_EXE_kirchhoff"))
+        .args([
+            "sweep",
+            "models/friction/hoffmann_2dof.json",
+            "--param",
+            "mu=0:1:400000",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("cannot run the kirchhoff binary");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let pid = child.id().to_string();
+    assert!(Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .expect("kill")
+        .success());
+    let out = child.wait_with_output().expect("waiting for kirchhoff");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "exit 130 after SIGINT: {stderr}"
+    );
+    assert!(
+        stderr.starts_with("error: interrupted: ")
+            && stderr.contains(" of 400000 sweep points done"),
+        "the message says how many of how many points were done: {stderr}"
+    );
+}
+
 /// No static equilibrium (`AnalysisError::NoEquilibrium`).
 #[test]
 fn numerical_no_equilibrium() {
@@ -1318,6 +1385,9 @@ fn numerical_no_equilibrium_initial() {
 
 /// Every entry id of this file, in docs/errors.md order.
 const ENTRIES: &[&str] = &[
+    "expr_too_long",
+    "initial_newton",
+    "interrupted",
     "io",
     "invalid_json",
     "wrong_type",
@@ -1416,6 +1486,10 @@ const ENTRIES: &[&str] = &[
 /// The `check MODEL` entries: `check --json` gives `ok: false` and a non-empty
 /// JSON location for each.
 const CHECK_ENTRIES: &[(&str, &str)] = &[
+    (
+        "expr_too_long",
+        "tests/fixtures/catalogue/expr_too_long.json",
+    ),
     ("io", "tests/fixtures/catalogue/no_such_model.json"),
     ("invalid_json", "tests/fixtures/errors/invalid_json.json"),
     ("wrong_type", "tests/fixtures/catalogue/wrong_type.json"),
@@ -1593,6 +1667,7 @@ fn every_catalogue_fixture_has_an_entry() {
         "expr_dimension.json",
         "expr_dimension_mismatch.json",
         "expr_syntax.json",
+        "expr_too_long.json",
         "extends_cycle.json",
         "fluid_clash.json",
         "fluid_viscosity_kinematic.json",

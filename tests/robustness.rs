@@ -514,3 +514,116 @@ fn bug_equilibrium_json_prints_a_failure_object() {
         serde_json::from_str(run.stdout.trim()).expect("no JSON on standard output");
     assert_eq!(v["converged"], false, "{v}");
 }
+
+// ------------------------------------------------------- (g) failure paths built to fail
+//
+// Models: tests/fixtures/failures/{initial_newton,chattering}.json.
+
+fn failure_model(name: &str) -> String {
+    format!(
+        "{}/tests/fixtures/failures/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+/// The algebraic loop y = y² + c has no real root for c = 1: |y − y² − 1| =
+/// (y − ½)² + ¾ ≥ ¾ for every real y. Consistent initialisation fails at
+/// t = 0, exit 3, with the residual (never below ¾) and the loop's equation
+/// named as the user wrote it; no output file is written.
+#[test]
+fn consistent_initialisation_that_cannot_converge_exits_3_with_the_time_and_the_equation() {
+    let dir = scratch("initial_newton");
+    let out = dir.join("out.csv");
+    let run = kirchhoff(&[
+        "simulate",
+        &failure_model("initial_newton.json"),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(run.code, 3, "a numerical failure exits 3: {}", run.stderr);
+    let e = &run.stderr;
+    assert!(
+        e.contains("consistent initialisation at t = "),
+        "the message says which stage failed: {e}"
+    );
+    assert_eq!(
+        number_after(e, "at t = "),
+        0.0,
+        "it fails at the start time: {e}"
+    );
+    let residual = number_after(e, "scaled residual ");
+    assert!(
+        residual >= 0.75 * (1.0 - 1e-12),
+        "no real y makes |y - y^2 - 1| smaller than 3/4: {residual}"
+    );
+    assert!(
+        e.contains("largest residuals: square.y = "),
+        "the loop's equation is named by its variable as the user wrote it: {e}"
+    );
+    assert!(files_in(&dir).is_empty(), "a failed run writes no file");
+    no_non_finite(&run.stdout, "standard output");
+}
+
+/// Control: the same loop with c = −1 (y = y² − 1) has the real roots
+/// (1 ± √5)/2, and initialisation finds one of them.
+#[test]
+fn the_same_loop_with_a_real_root_initialises_to_it() {
+    let run = kirchhoff(&[
+        "simulate",
+        &failure_model("initial_newton.json"),
+        "--set",
+        "c=-1",
+        "--t-end",
+        "0.01",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let (header, cols) = columns(&run.stdout);
+    let j = header
+        .iter()
+        .position(|h| h == "loop.y")
+        .expect("loop.y column");
+    let roots = [(1.0 - 5f64.sqrt()) / 2.0, (1.0 + 5f64.sqrt()) / 2.0];
+    for y in &cols[j] {
+        assert!(
+            roots.iter().any(|r| (y - r).abs() < 1e-8),
+            "loop.y = {y} is a root of y^2 - y - 1 = 0 ({roots:?})"
+        );
+    }
+}
+
+/// A massless flange on a damper (d = 100 N·s/m) pushed by F = −10 N into a
+/// contact whose force jumps to K0 = 20 N when touched (x < gap = 1 mm): at
+/// x = gap both sides push back onto the surface, a sliding mode. The honest
+/// outcomes are exit 3 with "chattering" and the time, or a result in which
+/// the contact is on whenever the flange is inside it (force −20 N there).
+///
+/// Known bug (crates/solve/src/driver.rs, restart masking of a root that
+/// "bounces"): the contact switches off at x = gap (t = 10 ms), the flange
+/// moves back in, and the return crossing is masked, so the contact stays
+/// off while the flange drifts to x = −8 mm at 0.1 s with zero contact
+/// force — a silently wrong result, exit 0.
+#[test]
+#[ignore = "known bug: a root that turns back at once after an event is masked (driver.rs); see docs/robustness.md"]
+fn a_sliding_mode_chatters_or_keeps_the_contact_consistent() {
+    let run = kirchhoff(&["simulate", &failure_model("chattering.json")]);
+    if run.code == 3 {
+        assert!(run.stderr.contains("chattering at t = "), "{}", run.stderr);
+        let t = number_after(&run.stderr, "chattering at t = ");
+        assert!(
+            (t - 0.01).abs() < 1e-6,
+            "the flange reaches the contact at t = gap·d/(K0 + F) = 10 ms: {t}"
+        );
+        return;
+    }
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let (header, cols) = columns(&run.stdout);
+    let col = |n: &str| &cols[header.iter().position(|h| h == n).expect(n)];
+    for (x, f) in col("damper.b.x").iter().zip(col("contact.f")) {
+        if *x < 1e-3 * (1.0 - 1e-6) {
+            assert!(
+                (f + 20.0).abs() < 1e-9,
+                "inside the contact (x = {x} < 1 mm) its force is -K0 = -20 N, found {f}"
+            );
+        }
+    }
+}

@@ -26,7 +26,10 @@ pub use equilibrium::{equilibrium, Equilibrium, EquilibriumOptions};
 pub use freqresp::{descriptor, frequency_response, Descriptor, ResponsePoint};
 pub use linear::{dense_jacobian, ignorable_states, linearize, Linearization};
 pub use modes::{modes, Mode, ShapeEntry};
-pub use sweep::{params_with, point, refine_hopf, sweep_grid, sweep_line, Hopf, SweepPoint};
+pub use sweep::{
+    params_with, point, refine_hopf, sweep_grid, sweep_grid_until, sweep_line, sweep_line_until,
+    Hopf, SweepPoint,
+};
 
 /// Failures of the analyses, in the user's terms.
 #[derive(Debug, thiserror::Error)]

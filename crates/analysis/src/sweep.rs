@@ -3,6 +3,8 @@
 //! criterion (MAC) so each keeps its identity, and Hopf points (crossings
 //! of the imaginary axis) located by bisection.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use kirchhoff_flatten::Dae;
 use rayon::prelude::*;
 
@@ -118,10 +120,27 @@ pub fn sweep_line(
     values: &[f64],
     y0: &[f64],
 ) -> Vec<Result<SweepPoint, String>> {
+    sweep_line_until(dae, names, fixed, values, y0, &AtomicBool::new(false))
+}
+
+/// [`sweep_line`] that stops dispatching points once `stop` is set (Ctrl-C):
+/// the result then holds only the points finished before, in order, so it
+/// may be shorter than `values`.
+pub fn sweep_line_until(
+    dae: &Dae,
+    names: &[String],
+    fixed: &[f64],
+    values: &[f64],
+    y0: &[f64],
+    stop: &AtomicBool,
+) -> Vec<Result<SweepPoint, String>> {
     let mut out: Vec<Result<SweepPoint, String>> = Vec::with_capacity(values.len());
     let mut y = y0.to_vec();
     let mut last: Option<SweepPoint> = None;
     for &v in values {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
         let mut all = fixed.to_vec();
         all.insert(0, v);
         let p = match params_with(dae, names, &all) {
@@ -161,10 +180,33 @@ pub fn sweep_grid(
     y0: &[f64],
     progress: &(dyn Fn() + Sync),
 ) -> Vec<Vec<Result<SweepPoint, String>>> {
+    sweep_grid_until(
+        dae,
+        names,
+        first,
+        second,
+        y0,
+        progress,
+        &AtomicBool::new(false),
+    )
+}
+
+/// [`sweep_grid`] that stops dispatching points once `stop` is set: lines
+/// not started come back empty, the line in progress holds its finished
+/// points.
+pub fn sweep_grid_until(
+    dae: &Dae,
+    names: &[String],
+    first: &[f64],
+    second: &[f64],
+    y0: &[f64],
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+) -> Vec<Vec<Result<SweepPoint, String>>> {
     second
         .par_iter()
         .map(|&v2| {
-            let line = sweep_line(dae, names, &[v2], first, y0);
+            let line = sweep_line_until(dae, names, &[v2], first, y0, stop);
             progress();
             line
         })

@@ -9,8 +9,10 @@
 // are built once, on the way out, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
+pub mod fuzz_entry;
 pub mod linear;
 mod plot;
+pub mod post;
 pub mod simulate;
 pub mod system;
 
@@ -38,17 +40,59 @@ pub enum CliError {
     Numerical(#[from] kirchhoff_solve::SolveError),
     #[error("numerical failure at t = {t}: {message}")]
     NonFinite { t: f64, message: String },
+    /// Ctrl-C during a sweep: the finished points were written.
+    #[error("interrupted: {done} of {total} sweep points done{}", .written.as_ref().map(|w| format!("; the finished points are in {w}")).unwrap_or_default())]
+    Interrupted {
+        done: usize,
+        total: usize,
+        written: Option<String>,
+    },
     #[error("{flag}: {source}")]
     Analysis {
         flag: String,
         source: kirchhoff_analysis::AnalysisError,
     },
+    #[error("{path}: no column `{name}`; the file has: {available}")]
+    UnknownColumn {
+        path: String,
+        name: String,
+        available: String,
+    },
+    #[error("{path}: {location}: {message}")]
+    ResultFormat {
+        path: String,
+        location: String,
+        message: String,
+    },
+    #[error("--window {start:e}:{end:e} lies outside the data ({t_first:e} s to {t_last:e} s)")]
+    WindowOutsideData {
+        start: f64,
+        end: f64,
+        t_first: f64,
+        t_last: f64,
+    },
+    #[error("{what}: {got} samples, at least {need} needed")]
+    TooFewSamples {
+        what: String,
+        got: usize,
+        need: usize,
+    },
+    #[error("{flag} does not apply to --method {method}")]
+    FlagNotApplicable { flag: String, method: String },
+    #[error("numerical failure: {what} overflowed to a non-finite value")]
+    NonFiniteOutput { what: String },
 }
 
 impl CliError {
     pub fn exit_code(&self) -> u8 {
         match self {
-            CliError::Numerical(_) | CliError::NonFinite { .. } | CliError::Analysis { .. } => 3,
+            CliError::Numerical(_)
+            | CliError::NonFinite { .. }
+            | CliError::Analysis { .. }
+            | CliError::NonFiniteOutput { .. } => 3,
+            CliError::FlagNotApplicable { .. } => 2,
+            // 128 + SIGINT, as a shell reports a process ended by Ctrl-C
+            CliError::Interrupted { .. } => 130,
             _ => 1,
         }
     }
@@ -60,6 +104,11 @@ impl CliError {
             CliError::Netlist(e) => e.path().to_string(),
             CliError::Flag { flag, .. } => flag.clone(),
             CliError::Io { path, .. } => path.clone(),
+            CliError::UnknownColumn { path, .. } | CliError::ResultFormat { path, .. } => {
+                path.clone()
+            }
+            CliError::WindowOutsideData { .. } => "--window".into(),
+            CliError::FlagNotApplicable { flag, .. } => flag.clone(),
             _ => String::new(),
         }
     }
@@ -139,6 +188,10 @@ pub enum Command {
         #[arg(long, value_name = "DIR")]
         markdown: Option<PathBuf>,
     },
+    /// Spectrum of result columns: FFT, STFT spectrogram or Morlet wavelet scalogram.
+    Spectrum(post::SpectrumArgs),
+    /// Mean, min, max, peak-to-peak, RMS and std of result columns over a time window.
+    Metrics(post::MetricsArgs),
 }
 
 /// Run the command line; the exit status follows the contract.
@@ -208,6 +261,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             markdown,
         } => library(type_name, json, markdown),
         Command::Sweep(args) => linear::sweep_command(args),
+        Command::Spectrum(args) => post::spectrum_command(args),
+        Command::Metrics(args) => post::metrics_command(args),
         Command::Freqresp(args) => linear::freqresp_command(args),
         Command::Linearize(args) => linear::linearize_command(args),
         Command::Equilibrium {

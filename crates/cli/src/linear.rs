@@ -1,6 +1,7 @@
 //! `kirchhoff equilibrium` and `kirchhoff modes`.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use kirchhoff_analysis::{equilibrium, linearize, modes, EquilibriumOptions};
 use kirchhoff_flatten::Dae;
@@ -303,14 +304,30 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
         }
     }
     let names: Vec<String> = ranges.iter().map(|r| r.0.clone()).collect();
+    // check the destination before the (long) computation, so that an
+    // interrupted sweep can always write what it finished
+    if let Some(o) = &args.out {
+        crate::simulate::refuse_overwrite("--out", o, &args.model)?;
+        if o.extension().and_then(|e| e.to_str()) != Some("csv") {
+            return Err(CliError::Flag {
+                flag: "--out".into(),
+                message: format!(
+                    "`{}`: the sweep table is CSV; name the file .csv",
+                    o.display()
+                ),
+            });
+        }
+    }
+    let stop = interrupt_flag();
     let y0 = dae.y0();
     let lines: Vec<Vec<Result<kirchhoff_analysis::SweepPoint, String>>> = if ranges.len() == 1 {
-        vec![kirchhoff_analysis::sweep_line(
+        vec![kirchhoff_analysis::sweep_line_until(
             &dae,
             &names,
             &[],
             &ranges[0].1,
             &y0,
+            stop,
         )]
     } else {
         let bar = indicatif::ProgressBar::new(ranges[1].1.len() as u64);
@@ -321,11 +338,19 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         let tick = || bar.inc(1);
-        let grid =
-            kirchhoff_analysis::sweep_grid(&dae, &names, &ranges[0].1, &ranges[1].1, &y0, &tick);
+        let grid = kirchhoff_analysis::sweep_grid_until(
+            &dae,
+            &names,
+            &ranges[0].1,
+            &ranges[1].1,
+            &y0,
+            &tick,
+            stop,
+        );
         bar.finish_and_clear();
         grid
     };
+    let interrupted = stop.load(Ordering::Relaxed);
     let mut csv = String::new();
     let _ = writeln!(
         csv,
@@ -366,6 +391,25 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
             failures[0]
         );
     }
+    if interrupted {
+        let done = lines.iter().map(Vec::len).sum();
+        let total = ranges.iter().map(|r| r.1.len()).product();
+        let written = match &args.out {
+            Some(path) => {
+                write_file(path, &csv)?;
+                Some(path.display().to_string())
+            }
+            None => {
+                print!("{csv}");
+                None
+            }
+        };
+        return Err(CliError::Interrupted {
+            done,
+            total,
+            written,
+        });
+    }
     if let Some(plot) = &args.plot {
         crate::plot::register_font()?;
         let title = args
@@ -403,23 +447,8 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
             crate::plot::stability_map(plot, &title, (&names[0], &names[1]), &cells)?;
         }
     }
-    if let Some(o) = &args.out {
-        crate::simulate::refuse_overwrite("--out", o, &args.model)?;
-    }
     match &args.out {
-        Some(path) if path.extension().and_then(|e| e.to_str()) != Some("csv") => {
-            return Err(CliError::Flag {
-                flag: "--out".into(),
-                message: format!(
-                    "`{}`: the sweep table is CSV; name the file .csv",
-                    path.display()
-                ),
-            })
-        }
-        Some(path) => std::fs::write(path, &csv).map_err(|e| CliError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?,
+        Some(path) => write_file(path, &csv)?,
         // with --refine-hopf standard output carries the JSON report alone
         None if !args.refine_hopf => print!("{csv}"),
         None => {}
@@ -442,6 +471,30 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
         println!("{}", serde_json::json!({ "hopf": list }));
     }
     Ok(())
+}
+
+fn write_file(path: &std::path::Path, text: &str) -> Result<(), CliError> {
+    std::fs::write(path, text).map_err(|e| CliError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Set by the first Ctrl-C (SIGINT): the sweep stops dispatching points and
+/// writes what it finished. A second Ctrl-C ends the process at once.
+fn interrupt_flag() -> &'static AtomicBool {
+    static FLAG: AtomicBool = AtomicBool::new(false);
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    INSTALL.call_once(|| {
+        // without a handler (another one is installed) Ctrl-C keeps its
+        // default effect, ending the process: nothing is silently lost
+        let _ = ctrlc::set_handler(|| {
+            if FLAG.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    });
+    &FLAG
 }
 
 #[derive(clap::Args, Debug)]

@@ -379,9 +379,17 @@ struct Parser {
     tok: Tok,
     at: usize,
     depth: usize,
+    /// Operands of the left-associative chains (`a + b + c …`) being read:
+    /// they deepen the tree without deepening the parser's recursion.
+    chained: usize,
 }
 
 const MAX_DEPTH: usize = 200;
+
+/// Bound on the height of a parsed tree. Evaluation, printing, dimension
+/// inference and dropping all recurse over the tree, so a flat chain of
+/// 20 000 terms overflowed a thread's stack; 1000 levels stay far inside it.
+const MAX_HEIGHT: usize = 1000;
 
 fn describe(t: &Tok) -> String {
     match t {
@@ -423,6 +431,18 @@ impl Parser {
         }
     }
 
+    /// One more operand of a left-associative chain.
+    fn chain(&mut self) -> Result<(), ExprError> {
+        self.chained += 1;
+        if self.depth + self.chained > MAX_HEIGHT {
+            Err(self.err(format!(
+                "expression too long: more than {MAX_HEIGHT} operators in a row (split it into several parameters)"
+            )))
+        } else {
+            Ok(())
+        }
+    }
+
     fn expr(&mut self) -> Result<Expr, ExprError> {
         self.enter()?;
         let r = self.or();
@@ -432,21 +452,27 @@ impl Parser {
 
     fn or(&mut self) -> Result<Expr, ExprError> {
         let mut l = self.and()?;
+        let outer = self.chained;
         while self.is_op("||") {
+            self.chain()?;
             self.bump()?;
             let r = self.and()?;
             l = Expr::Bin(BinOp::Or, Box::new(l), Box::new(r));
         }
+        self.chained = outer;
         Ok(l)
     }
 
     fn and(&mut self) -> Result<Expr, ExprError> {
         let mut l = self.cmp()?;
+        let outer = self.chained;
         while self.is_op("&&") {
+            self.chain()?;
             self.bump()?;
             let r = self.cmp()?;
             l = Expr::Bin(BinOp::And, Box::new(l), Box::new(r));
         }
+        self.chained = outer;
         Ok(l)
     }
 
@@ -477,12 +503,17 @@ impl Parser {
 
     fn sum(&mut self) -> Result<Expr, ExprError> {
         let mut l = self.product()?;
+        let outer = self.chained;
         loop {
             let op = match self.tok {
                 Tok::Op("+") => BinOp::Add,
                 Tok::Op("-") => BinOp::Sub,
-                _ => return Ok(l),
+                _ => {
+                    self.chained = outer;
+                    return Ok(l);
+                }
             };
+            self.chain()?;
             self.bump()?;
             let r = self.product()?;
             l = Expr::Bin(op, Box::new(l), Box::new(r));
@@ -491,12 +522,17 @@ impl Parser {
 
     fn product(&mut self) -> Result<Expr, ExprError> {
         let mut l = self.unary()?;
+        let outer = self.chained;
         loop {
             let op = match self.tok {
                 Tok::Op("*") => BinOp::Mul,
                 Tok::Op("/") => BinOp::Div,
-                _ => return Ok(l),
+                _ => {
+                    self.chained = outer;
+                    return Ok(l);
+                }
             };
+            self.chain()?;
             self.bump()?;
             let r = self.unary()?;
             l = Expr::Bin(op, Box::new(l), Box::new(r));
@@ -622,6 +658,7 @@ pub fn parse_expr(src: &str) -> Result<Expr, ExprError> {
         tok: Tok::End,
         at: 0,
         depth: 0,
+        chained: 0,
     };
     p.bump()?;
     if p.tok == Tok::End {

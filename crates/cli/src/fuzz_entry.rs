@@ -1,0 +1,63 @@
+//! The fuzzing entry point: arbitrary bytes through the whole front half of
+//! the pipeline (parse → validate → flatten → one residual evaluation).
+//!
+//! The cargo-fuzz target in `fuzz/` and the regression test
+//! `tests/fuzz_regressions.rs` both call [`run`], so every input the fuzzer
+//! ever kept is replayed by the ordinary test suite. The function must never
+//! panic: a malformed netlist ends in `Err`, a well-formed one in `Ok` with
+//! the size of the system it flattened to.
+
+use std::path::Path;
+
+use crate::CliError;
+
+/// How far an input got and what it produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Unknowns of the flattened DAE.
+    pub unknowns: usize,
+    /// Residual rows that evaluated to a finite number at the start point.
+    pub finite_rows: usize,
+}
+
+/// Why an input stopped before the residual evaluation.
+#[derive(Debug, thiserror::Error)]
+pub enum FuzzError {
+    #[error("input is not UTF-8: {0}")]
+    NotUtf8(#[from] std::str::Utf8Error),
+    /// Boxed: `CliError` is large and this result is returned per input.
+    #[error("{0}")]
+    Pipeline(Box<CliError>),
+}
+
+impl From<CliError> for FuzzError {
+    fn from(e: CliError) -> Self {
+        FuzzError::Pipeline(Box::new(e))
+    }
+}
+
+/// The file name inputs are attributed to in messages. Relative `extends`
+/// and super-component paths resolve against its (non-existent) directory,
+/// so inputs cannot reach the repository's own netlists by accident.
+const ORIGIN: &str = "fuzz-input/netlist.json";
+
+/// Parse, validate and flatten `data` as a netlist, then evaluate the
+/// residual `F(0, y0, p)` once with the relations taken as they stand at the
+/// start.
+pub fn run(data: &[u8]) -> Result<Outcome, FuzzError> {
+    let text = std::str::from_utf8(data)?;
+    let model = kirchhoff_netlist::load_str(text, Path::new(ORIGIN)).map_err(CliError::from)?;
+    let dae = kirchhoff_flatten::flatten(&model).map_err(CliError::from)?;
+    if let Some(outs) = &model.outputs {
+        crate::simulate::check_output_names(&dae, outs).map_err(FuzzError::from)?;
+    }
+    let y = dae.y0();
+    let mut regs = vec![0.0; dae.scratch_len()];
+    let modes = dae.relations_now(0.0, &y, &dae.p, &mut regs);
+    let mut out = vec![0.0; dae.size()];
+    dae.rhs(0.0, &y, &dae.p, Some(&modes), &mut regs, &mut out);
+    Ok(Outcome {
+        unknowns: dae.size(),
+        finite_rows: out.iter().filter(|v| v.is_finite()).count(),
+    })
+}

@@ -23,6 +23,7 @@ static REGISTRY: &[&dyn Component] = &[
     &translational::SupportFriction,
     &translational::Friction,
     &translational::StiffnessMatrix,
+    &translational::ModalDamping,
     &rotational::Fixed,
     &rotational::Inertia,
     &rotational::Spring,

@@ -242,6 +242,7 @@ pub struct Scope<'a> {
     alloc: &'a mut VarAllocator<'a>,
     discrete: Option<&'a mut DiscreteAllocator<'a>>,
     initial: Option<ExprId>,
+    values: Option<&'a dyn Fn(u32) -> Option<f64>>,
     equations: Vec<Equation>,
     updates: Vec<Update>,
     reinits: Vec<Reinit>,
@@ -265,6 +266,7 @@ impl<'a> Scope<'a> {
             alloc,
             discrete: None,
             initial: None,
+            values: None,
             equations: Vec::new(),
             updates: Vec::new(),
             reinits: Vec::new(),
@@ -277,6 +279,37 @@ impl<'a> Scope<'a> {
         self.discrete = Some(alloc);
         self.initial = Some(initial);
         self
+    }
+
+    /// Make the numeric values of parameters available to [`Scope::value`]
+    /// (`values(i)` is the value of the parameter leaf `Param(i)`).
+    pub fn with_param_values(mut self, values: &'a dyn Fn(u32) -> Option<f64>) -> Self {
+        self.values = Some(values);
+        self
+    }
+
+    /// The number an expression stands for when the equations are generated:
+    /// a constant, or an expression of parameters whose values are known.
+    /// For components that need numbers to build their equations (an
+    /// eigen-decomposition, translational.ModalDamping); what they compute
+    /// from it is fixed at flattening and does not follow a later `--set`.
+    pub fn value(&self, e: Ex<'a>) -> Option<f64> {
+        let pool = self.pool.borrow();
+        let mut known = true;
+        let v = pool.eval(e.id, &mut |l| match l {
+            kirchhoff_symbolic::Leaf::Param(i) => match self.values.and_then(|f| f(i)) {
+                Some(x) => x,
+                None => {
+                    known = false;
+                    f64::NAN
+                }
+            },
+            _ => {
+                known = false;
+                f64::NAN
+            }
+        });
+        (known && v.is_finite()).then_some(v)
     }
 
     pub fn into_equations(self) -> Vec<Equation> {

@@ -23,7 +23,19 @@ impl Isolated {
     /// Instantiate with the given real parameters; others take their
     /// defaults, and required ones not given are an error.
     pub fn new(comp: &dyn Component, reals: &[(&str, f64)]) -> Result<Self, ComponentError> {
-        Self::build(comp, reals, &[], false)
+        Self::build(comp, reals, &[], &[], &|_| true, false)
+    }
+
+    /// Instantiate with list parameters given as rows of numbers (a vector
+    /// is one row), e.g. the matrices of translational.ModalDamping, and the
+    /// optional ports for which `connected(name)` is false (others are connected).
+    pub fn with_lists(
+        comp: &dyn Component,
+        reals: &[(&str, f64)],
+        lists: &[(&str, &[Vec<f64>])],
+        connected: &dyn Fn(&str) -> bool,
+    ) -> Result<Self, ComponentError> {
+        Self::build(comp, reals, &[], lists, connected, false)
     }
 
     /// Instantiate with text (choice) parameters as well.
@@ -32,18 +44,20 @@ impl Isolated {
         reals: &[(&str, f64)],
         texts: &[(&str, &str)],
     ) -> Result<Self, ComponentError> {
-        Self::build(comp, reals, texts, false)
+        Self::build(comp, reals, texts, &[], &|_| true, false)
     }
 
     /// Instantiate with every real parameter symbolic (value 1), for printing.
     pub fn symbolic(comp: &dyn Component) -> Result<Self, ComponentError> {
-        Self::build(comp, &[], &[], true)
+        Self::build(comp, &[], &[], &[], &|_| true, true)
     }
 
     fn build(
         comp: &dyn Component,
         reals: &[(&str, f64)],
         texts: &[(&str, &str)],
+        lists: &[(&str, &[Vec<f64>])],
+        connected: &dyn Fn(&str) -> bool,
         any: bool,
     ) -> Result<Self, ComponentError> {
         let spec = comp.spec();
@@ -51,6 +65,17 @@ impl Isolated {
         let mut var_names: Vec<String> = Vec::new();
         let mut ports = HashMap::new();
         for p in spec.ports {
+            if p.optional && !connected(p.name) {
+                ports.insert(
+                    p.name,
+                    PortVars {
+                        across: u32::MAX,
+                        through: None,
+                        connected: false,
+                    },
+                );
+                continue;
+            }
             let mut pv = PortVars {
                 connected: true,
                 ..Default::default()
@@ -118,6 +143,41 @@ impl Isolated {
                         DefaultValue::Text(t) => t.to_string(),
                         _ => options[0].to_string(),
                     }))
+                }
+                ParamKind::Vector | ParamKind::Matrix
+                    if lists.iter().any(|(n, _)| *n == ps.name) =>
+                {
+                    let rows = lists.iter().find(|(n, _)| *n == ps.name).map(|(_, r)| *r);
+                    let rows = rows.unwrap_or_default();
+                    let mut leaf = |n: String, v: f64| {
+                        let id = pool.borrow_mut().param(param_names.len() as u32);
+                        param_names.push(n);
+                        param_values.push(v);
+                        id
+                    };
+                    if ps.kind == ParamKind::Vector {
+                        let row = rows.first().cloned().unwrap_or_default();
+                        ParamValue::Vector(
+                            row.iter()
+                                .enumerate()
+                                .map(|(i, &v)| leaf(format!("{}[{}]", ps.name, i + 1), v))
+                                .collect(),
+                        )
+                    } else {
+                        ParamValue::Matrix(
+                            rows.iter()
+                                .enumerate()
+                                .map(|(r, row)| {
+                                    row.iter()
+                                        .enumerate()
+                                        .map(|(c, &v)| {
+                                            leaf(format!("{}[{},{}]", ps.name, r + 1, c + 1), v)
+                                        })
+                                        .collect()
+                                })
+                                .collect(),
+                        )
+                    }
                 }
                 // lists and expressions get symbolic placeholders so that every page prints
                 ParamKind::Vector | ParamKind::Matrix | ParamKind::TimeExpr
@@ -188,8 +248,12 @@ impl Isolated {
             pool.borrow_mut().param(id)
         };
         let equations = {
+            let known = param_values.clone();
+            let values = move |i: u32| known.get(i as usize).copied();
             let s = Scope::new(&pool, spec.type_name, &ports, &vars, &params, &mut alloc);
-            let mut s = s.with_discrete(&mut dalloc, initial);
+            let mut s = s
+                .with_discrete(&mut dalloc, initial)
+                .with_param_values(&values);
             comp.equations(&mut s)?;
             s.into_parts().0.into_iter().map(|e| e.residual).collect()
         };

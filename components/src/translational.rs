@@ -810,6 +810,253 @@ impl Component for StiffnessMatrix {
     }
 }
 
+static MODAL_PORTS: [PortSpec; 96] = gen_ports!(
+    "p1", "p2", "p3", "p4", "p5", "p6", "p7", "p8", "p9", "p10", "p11", "p12", "p13", "p14", "p15",
+    "p16", "p17", "p18", "p19", "p20", "p21", "p22", "p23", "p24", "p25", "p26", "p27", "p28",
+    "p29", "p30", "p31", "p32", "p33", "p34", "p35", "p36", "p37", "p38", "p39", "p40", "p41",
+    "p42", "p43", "p44", "p45", "p46", "p47", "p48", "p49", "p50", "p51", "p52", "p53", "p54",
+    "p55", "p56", "p57", "p58", "p59", "p60", "p61", "p62", "p63", "p64", "p65", "p66", "p67",
+    "p68", "p69", "p70", "p71", "p72", "p73", "p74", "p75", "p76", "p77", "p78", "p79", "p80",
+    "p81", "p82", "p83", "p84", "p85", "p86", "p87", "p88", "p89", "p90", "p91", "p92", "p93",
+    "p94", "p95", "p96"
+);
+
+/// Largest number of coordinates of a translational.ModalDamping.
+pub const MODAL_DAMPING_MAX: usize = 96;
+
+/// Why a modal damping matrix cannot be built from the given M and K.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum ModalDampingError {
+    #[error(
+        "{name} is not symmetric: {name}[{row},{col}] = {a:e} but {name}[{col},{row}] = {b:e}"
+    )]
+    NotSymmetric {
+        name: &'static str,
+        row: usize,
+        col: usize,
+        a: f64,
+        b: f64,
+    },
+    #[error("M is not positive definite (Cholesky factorisation failed)")]
+    MassNotPositiveDefinite,
+    #[error("K has the negative eigenvalue {lambda:e} (ω² of mode {mode}): the undamped structure is unstable")]
+    NegativeStiffness { mode: usize, lambda: f64 },
+}
+
+/// The undamped modes of `M ẍ + K x = 0`, mass-normalised: angular
+/// frequencies ω_i (ascending) and the columns u_i = M·φ_i (φ_iᵀ·M·φ_j = δ_ij),
+/// so that the modal damping matrix is `C = Σ_i 2·ζ_i·ω_i·u_i·u_iᵀ`.
+///
+/// Method: Cholesky M = L·Lᵀ, symmetric eigen-decomposition of
+/// L⁻¹·K·L⁻ᵀ = V·Λ·Vᵀ; then φ = L⁻ᵀ·V and u = M·φ = L·V. Eigenvalues within
+/// 1e-12·max|λ| of zero are rigid-body modes (ω = 0, they get no damping);
+/// clearly negative ones are an error.
+pub fn undamped_modes(
+    m: &nalgebra::DMatrix<f64>,
+    k: &nalgebra::DMatrix<f64>,
+) -> Result<(Vec<f64>, nalgebra::DMatrix<f64>), ModalDampingError> {
+    for (name, a) in [("M", m), ("K", k)] {
+        let scale = a.amax().max(f64::MIN_POSITIVE);
+        for r in 0..a.nrows() {
+            for c in r + 1..a.ncols() {
+                if (a[(r, c)] - a[(c, r)]).abs() > 1e-9 * scale {
+                    return Err(ModalDampingError::NotSymmetric {
+                        name,
+                        row: r + 1,
+                        col: c + 1,
+                        a: a[(r, c)],
+                        b: a[(c, r)],
+                    });
+                }
+            }
+        }
+    }
+    let m = (m + m.transpose()) * 0.5;
+    let k = (k + k.transpose()) * 0.5;
+    let l = m
+        .clone()
+        .cholesky()
+        .ok_or(ModalDampingError::MassNotPositiveDefinite)?
+        .l();
+    // A = L⁻¹ K L⁻ᵀ by two triangular solves
+    let li_k = l
+        .solve_lower_triangular(&k)
+        .ok_or(ModalDampingError::MassNotPositiveDefinite)?;
+    let a = l
+        .solve_lower_triangular(&li_k.transpose())
+        .ok_or(ModalDampingError::MassNotPositiveDefinite)?;
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let lmax = eig.eigenvalues.amax();
+    let mut omega = Vec::with_capacity(order.len());
+    let mut u = nalgebra::DMatrix::zeros(m.nrows(), order.len());
+    for (col, &i) in order.iter().enumerate() {
+        let lambda = eig.eigenvalues[i];
+        if lambda < -1e-12 * lmax {
+            return Err(ModalDampingError::NegativeStiffness {
+                mode: col + 1,
+                lambda,
+            });
+        }
+        omega.push(lambda.max(0.0).sqrt());
+        u.set_column(col, &(&l * eig.eigenvectors.column(i)));
+    }
+    Ok((omega, u))
+}
+
+/// Modal (per-mode) damping over n generalized coordinates.
+pub struct ModalDamping;
+static MODAL_DAMPING: ComponentSpec = ComponentSpec {
+    type_name: "translational.ModalDamping",
+    summary: "Modal damping: a damping ratio per undamped mode of a structure (M, K), applied as the force C·q̇ over n mechanical coordinates.",
+    doc: "Chevillot et al. (2010) §2.2.4: the damping matrix is built in the modal basis of the undamped, \
+          frictionless linear structure, so that each mode (and each friction instability the modes form) is \
+          damped separately. With the mass-normalised modes φ_i of `M·ẍ + K·x = 0` (φ_iᵀ·M·φ_j = δ_ij, \
+          K·φ_i = ω_i²·M·φ_i) the modal damping matrix D = diag(2·ζ_i·ω_i) is projected back by \
+          `C = Φ⁻ᵀ·D·Φ⁻¹ = M·Φ·D·Φᵀ·M` (chevillot eqs. 5–7, Φ⁻¹ = Φᵀ·M), i.e. `C = Σ_i 2·ζ_i·ω_i·u_i·u_iᵀ` \
+          with u_i = M·φ_i; then M·ẍ + C·ẋ + K·x = 0 decouples into η̈_i + 2·ζ_i·ω_i·η̇_i + ω_i²·η_i = 0 and \
+          mode i has exactly the damping ratio ζ_i. Generalized forces on the connected bodies `F = −C·q̇`, \
+          q = (p1.q … pn.q) (positions or angles, the order of the rows of M and K); the through variable is \
+          the reaction `pi.Q = (C·q̇)_i`. M and K must be symmetric, M positive definite, K positive \
+          semi-definite (rigid-body modes, ω = 0, get no damping). They describe the structure the ports \
+          belong to (the masses and inertias, and the stiffness of the linearised structure at the operating \
+          point: springs, stiffness matrices and contact tangents, friction left out); the component adds \
+          neither mass nor stiffness. The modes are computed numerically when the equations are generated \
+          (Cholesky M = L·Lᵀ, symmetric eigen-decomposition of L⁻¹·K·L⁻ᵀ = V·Λ·Vᵀ, u = L·V; nalgebra): M and \
+          K are read as numbers at flattening — a later `--set` or sweep of their entries, or of model \
+          parameters they are written from, does not recompute the modes. ζ stays a live parameter (C is \
+          linear in ζ_i), so sweeps and `--set` of `zeta` are exact. Modes are numbered by ascending ω_i; \
+          `zeta` is the ratio of every mode, `modes`/`zeta_modes` give listed modes their own (chevillot's \
+          damping configurations, Appendix B): C = Σ_g ζ_g·C_g over the distinct ratios, C_g numeric, so \
+          the cost of the exact Jacobian grows with the number of listed modes. Ports p(n+1)… must stay unconnected; p1…pn must \
+          be connected.",
+    ports: &MODAL_PORTS,
+    params: &[
+        ParamSpec { name: "n", kind: ParamKind::Integer, dim: Dimension::NONE, default: Required, doc: "number of coordinates (≤ 96)" },
+        ParamSpec { name: "M", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "n×n mass matrix of the structure (SI: kg, kg·m²), numbers at flattening" },
+        ParamSpec { name: "K", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "n×n stiffness matrix of the linearised structure (SI), numbers at flattening" },
+        real("zeta", Dimension::NONE, Required, "damping ratio of every mode not listed in `modes`"),
+        ParamSpec { name: "modes", kind: ParamKind::Vector, dim: Dimension::NONE, default: Optional, doc: "mode numbers (1 = lowest ω) that take their own ratio from `zeta_modes` (numbers at flattening)" },
+        ParamSpec { name: "zeta_modes", kind: ParamKind::Vector, dim: Dimension::NONE, default: Optional, doc: "damping ratios of the modes listed in `modes`, in the same order" },
+    ],
+    vars: &[],
+};
+impl Component for ModalDamping {
+    fn spec(&self) -> &'static ComponentSpec {
+        &MODAL_DAMPING
+    }
+    fn equations(&self, s: &mut Scope) -> Result<(), ComponentError> {
+        let n = s.int("n");
+        if !(1..=MODAL_DAMPING_MAX as i64).contains(&n) {
+            return Err(s.bad_param("n", format!("between 1 and {MODAL_DAMPING_MAX}, got {n}")));
+        }
+        let n = n as usize;
+        let numeric = |name: &str| -> Result<nalgebra::DMatrix<f64>, ComponentError> {
+            let rows = s.matrix(name);
+            if rows.len() != n || rows.iter().any(|r| r.len() != n) {
+                return Err(s.bad_param(name, format!("an {n}×{n} matrix")));
+            }
+            let mut a = nalgebra::DMatrix::zeros(n, n);
+            for (r, row) in rows.iter().enumerate() {
+                for (c, &e) in row.iter().enumerate() {
+                    a[(r, c)] = s.value(e).ok_or_else(|| {
+                        s.bad_param(
+                            name,
+                            format!(
+                                "numbers known when the equations are generated ({name}[{},{}] is not)",
+                                r + 1,
+                                c + 1
+                            ),
+                        )
+                    })?;
+                }
+            }
+            Ok(a)
+        };
+        let m = numeric("M")?;
+        let k = numeric("K")?;
+        let (omega, u) = undamped_modes(&m, &k).map_err(|e| {
+            let param = if matches!(
+                e,
+                ModalDampingError::NotSymmetric { name: "M", .. }
+                    | ModalDampingError::MassNotPositiveDefinite
+            ) {
+                "M"
+            } else {
+                "K"
+            };
+            s.bad_param(param, e.to_string())
+        })?;
+        // one group per distinct ratio parameter: the default `zeta`, then each listed mode
+        let mut group_of = vec![0usize; n];
+        let mut ratios = vec![s.p("zeta")];
+        if s.given("modes") || s.given("zeta_modes") {
+            if !(s.given("modes") && s.given("zeta_modes")) {
+                return Err(s.bad_param("modes", "`modes` and `zeta_modes` given together"));
+            }
+            let (modes, zm) = (s.vector("modes"), s.vector("zeta_modes"));
+            if modes.len() != zm.len() {
+                return Err(s.bad_param(
+                    "zeta_modes",
+                    format!("{} ratios, one per listed mode", modes.len()),
+                ));
+            }
+            for (&m, &z) in modes.iter().zip(&zm) {
+                let i = match s.value(m) {
+                    Some(v) if v.fract() == 0.0 && v >= 1.0 && v <= n as f64 => v as usize - 1,
+                    _ => {
+                        return Err(s.bad_param("modes", format!("mode numbers between 1 and {n}")))
+                    }
+                };
+                if group_of[i] != 0 {
+                    return Err(s.bad_param("modes", format!("mode {} listed once", i + 1)));
+                }
+                group_of[i] = ratios.len();
+                ratios.push(z);
+            }
+        }
+        let names: Vec<String> = (1..=MODAL_DAMPING_MAX).map(|i| format!("p{i}")).collect();
+        for (i, name) in names.iter().enumerate() {
+            if i >= n && s.connected(name) {
+                return Err(s.bad_param(
+                    "n",
+                    format!("at least {} (port {name} is connected)", i + 1),
+                ));
+            }
+            if i < n && !s.connected(name) {
+                return Err(s.bad_param("n", format!("port {name} must be connected (n = {n})")));
+            }
+        }
+        let dq: Vec<Ex> = names[..n].iter().map(|p| s.der(s.across(p))).collect();
+        // C = Σ_g ζ_g·C_g with the numeric C_g = Σ_{i in group g} 2·ω_i·u_i·u_iᵀ: each row has
+        // (groups × n) terms, so the exact Jacobian costs O(groups·n³) to build
+        let mut cg = vec![nalgebra::DMatrix::<f64>::zeros(n, n); ratios.len()];
+        for (i, &w) in omega.iter().enumerate() {
+            if w > 0.0 {
+                let ui = u.column(i);
+                cg[group_of[i]] += (2.0 * w) * (ui * ui.transpose());
+            }
+        }
+        for (j, name) in names[..n].iter().enumerate() {
+            let mut force = s.num(0.0);
+            for (g, c) in cg.iter().enumerate() {
+                let mut row = s.num(0.0);
+                for (kk, &v) in dq.iter().enumerate() {
+                    if c[(j, kk)] != 0.0 {
+                        row = row + c[(j, kk)] * v;
+                    }
+                }
+                force = force + ratios[g] * row;
+            }
+            // reaction on the component: pj.Q = (C·q̇)_j = −F_j
+            s.eq(s.through(name), force);
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -913,6 +1160,168 @@ mod tests {
             )
             .unwrap(),
         );
+    }
+
+    /// Only p1…pn connected.
+    fn first(n: usize) -> impl Fn(&str) -> bool {
+        move |p: &str| p[1..].parse::<usize>().is_ok_and(|i| i <= n)
+    }
+
+    /// C of an isolated ModalDamping: r_j = pj.Q − (C·q̇)_j, so C_jk = −r_j at q̇ = e_k, Q = 0.
+    fn damping_matrix(c: &Isolated, n: usize) -> nalgebra::DMatrix<f64> {
+        let mut out = nalgebra::DMatrix::zeros(n, n);
+        for k in 0..n {
+            let name = format!("der(p{}.q)", k + 1);
+            let r = c.residuals(&[(name.as_str(), 1.0)]);
+            for j in 0..n {
+                out[(j, k)] = -r[j];
+            }
+        }
+        out
+    }
+
+    /// Damping ratios −Re λ/|λ| and |λ| of the oscillatory eigenvalues (Im λ > 0) of
+    /// M ẍ + C ẋ + K x = 0 in first-order form, by nalgebra's general (Schur) eigensolver.
+    fn damped_modes(
+        m: &nalgebra::DMatrix<f64>,
+        c: &nalgebra::DMatrix<f64>,
+        k: &nalgebra::DMatrix<f64>,
+    ) -> Vec<(f64, f64)> {
+        let n = m.nrows();
+        let mi = m.clone().try_inverse().unwrap();
+        let mut a = nalgebra::DMatrix::zeros(2 * n, 2 * n);
+        a.view_mut((0, n), (n, n))
+            .copy_from(&nalgebra::DMatrix::identity(n, n));
+        a.view_mut((n, 0), (n, n)).copy_from(&(-&mi * k));
+        a.view_mut((n, n), (n, n)).copy_from(&(-&mi * c));
+        let mut out: Vec<(f64, f64)> = a
+            .complex_eigenvalues()
+            .iter()
+            .filter(|l| l.im > 0.0)
+            .map(|l| (l.norm(), -l.re / l.norm()))
+            .collect();
+        out.sort_by(|x, y| x.0.total_cmp(&y.0));
+        out
+    }
+
+    #[test]
+    fn modal_damping_gives_each_mode_exactly_its_ratio() {
+        // 3 DOF, coupled (non-diagonal) mass matrix and a chain stiffness
+        let m = vec![
+            vec![2.0, 0.3, 0.0],
+            vec![0.3, 1.5, 0.2],
+            vec![0.0, 0.2, 0.8],
+        ];
+        let k = vec![
+            vec![3.0e4, -1.0e4, 0.0],
+            vec![-1.0e4, 2.5e4, -1.5e4],
+            vec![0.0, -1.5e4, 1.5e4],
+        ];
+        // modes 1 and 3 listed, mode 2 takes the default ratio
+        let zeta = [[0.01, 0.05, 0.2]];
+        let c = Isolated::with_lists(
+            &ModalDamping,
+            &[("n", 3.0), ("zeta", 0.05)],
+            &[
+                ("M", &m),
+                ("K", &k),
+                ("modes", &[vec![3.0, 1.0]]),
+                ("zeta_modes", &[vec![0.2, 0.01]]),
+            ],
+            &first(3),
+        )
+        .unwrap();
+        let to = |a: &Vec<Vec<f64>>| nalgebra::DMatrix::from_fn(3, 3, |r, c| a[r][c]);
+        let (mm, kk) = (to(&m), to(&k));
+        let cc = damping_matrix(&c, 3);
+        assert!(
+            (&cc - cc.transpose()).amax() < 1e-9 * cc.amax(),
+            "C = M·Φ·D·Φᵀ·M is symmetric: {cc}"
+        );
+        let modes = damped_modes(&mm, &cc, &kk);
+        assert_eq!(modes.len(), 3, "three underdamped modes: {modes:?}");
+        // undamped ω_i independently: the state matrix with C = 0
+        let undamped = damped_modes(&mm, &nalgebra::DMatrix::zeros(3, 3), &kk);
+        for (i, ((w, z), (w0, _))) in modes.iter().zip(&undamped).enumerate() {
+            assert!(
+                (z - zeta[0][i]).abs() < 1e-10,
+                "mode {}: ζ = {z} but {} was requested (modal damping decouples the modes)",
+                i + 1,
+                zeta[0][i]
+            );
+            assert!(
+                (w - w0).abs() < 1e-9 * w0,
+                "mode {}: |λ| = ω_i is unchanged by modal damping ({w} vs {w0})",
+                i + 1
+            );
+        }
+        check_jacobian(&c);
+    }
+
+    #[test]
+    fn modal_damping_scalar_ratio_on_a_two_mass_chain_matches_the_closed_form() {
+        // m1 = m2 = 1, k1 = k2 = 1 (ground–m1–m2): ω² = (3 ∓ √5)/2
+        let m = vec![vec![1.0, 0.0], vec![0.0, 1.0]];
+        let k = vec![vec![2.0, -1.0], vec![-1.0, 1.0]];
+        let c = Isolated::with_lists(
+            &ModalDamping,
+            &[("n", 2.0), ("zeta", 0.03)],
+            &[("M", &m), ("K", &k)],
+            &first(2),
+        )
+        .unwrap();
+        let to = |a: &Vec<Vec<f64>>| nalgebra::DMatrix::from_fn(2, 2, |r, c| a[r][c]);
+        let modes = damped_modes(&to(&m), &damping_matrix(&c, 2), &to(&k));
+        let exact = [
+            ((3.0 - 5f64.sqrt()) / 2.0).sqrt(),
+            ((3.0 + 5f64.sqrt()) / 2.0).sqrt(),
+        ];
+        for ((w, z), w0) in modes.iter().zip(exact) {
+            assert!((z - 0.03).abs() < 1e-10, "one ratio for all modes: ζ = {z}");
+            assert!((w - w0).abs() < 1e-12, "ω = {w} vs the closed form {w0}");
+        }
+        check_jacobian(&c);
+    }
+
+    #[test]
+    fn modal_damping_refuses_what_has_no_modal_basis() {
+        let spd = vec![vec![1.0, 0.0], vec![0.0, 1.0]];
+        let build = |m: &[Vec<f64>], k: &[Vec<f64>], modes: &[Vec<f64>]| {
+            Isolated::with_lists(
+                &ModalDamping,
+                &[("n", 2.0), ("zeta", 0.02)],
+                &[
+                    ("M", m),
+                    ("K", k),
+                    ("modes", modes),
+                    ("zeta_modes", &[vec![0.1]]),
+                ],
+                &first(2),
+            )
+        };
+        let one = [vec![1.0]];
+        let nonsym = vec![vec![2.0, -1.0], vec![0.0, 1.0]];
+        let e = build(&spd, &nonsym, &one)
+            .err()
+            .expect("a friction-like K has no modal basis");
+        assert_eq!(e.param, "K", "{e}");
+        let indefinite = vec![vec![1.0, 2.0], vec![2.0, 1.0]];
+        let e = build(&indefinite, &spd, &one)
+            .err()
+            .expect("M must be positive definite");
+        assert_eq!(e.param, "M", "{e}");
+        let e = build(&spd, &indefinite, &one)
+            .err()
+            .expect("a negative ω² is an unstable structure");
+        assert_eq!(e.param, "K", "{e}");
+        let e = build(&spd, &spd, &[vec![3.0]])
+            .err()
+            .expect("there is no mode 3 of 2");
+        assert_eq!(e.param, "modes", "{e}");
+        let e = build(&spd, &spd, &[vec![1.0, 2.0]])
+            .err()
+            .expect("2 modes, 1 ratio");
+        assert_eq!(e.param, "zeta_modes", "{e}");
     }
 
     #[test]

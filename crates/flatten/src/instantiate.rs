@@ -825,8 +825,17 @@ impl Ctx<'_> {
                 );
                 pool.borrow_mut().param(id)
             };
+            // numeric parameter values for components that need numbers (ModalDamping)
+            let memo = RefCell::new(Vec::new());
+            let values = |i: u32| {
+                table
+                    .borrow()
+                    .value_cached(i as usize, &mut memo.borrow_mut())
+            };
             let s = Scope::new(&pool, &name, &ports, &internal, &params, &mut alloc);
-            let mut s = s.with_discrete(&mut dalloc, initial);
+            let mut s = s
+                .with_discrete(&mut dalloc, initial)
+                .with_param_values(&values);
             comp.equations(&mut s).map(|_| s.into_parts())
         };
         self.params = table.into_inner();

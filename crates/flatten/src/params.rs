@@ -99,6 +99,28 @@ impl ParamTable {
         Ok(values)
     }
 
+    /// The value of parameter `i` if it evaluates to a finite number, `memo`
+    /// caching values between calls (for components that need numbers while
+    /// their equations are generated, `Scope::value`).
+    pub(crate) fn value_cached(&self, i: usize, memo: &mut Vec<Option<f64>>) -> Option<f64> {
+        if memo.len() < self.len() {
+            memo.resize(self.len(), None);
+        }
+        if let Some(v) = memo.get(i).copied().flatten() {
+            return Some(v);
+        }
+        let v = match self.sources.get(i)? {
+            ParamSource::Value(v) => *v,
+            ParamSource::Text(_) => return None,
+            ParamSource::Expr(_) => {
+                let mut visiting = vec![false; self.len()];
+                self.eval_one(i, memo, &mut visiting).ok()?
+            }
+        };
+        memo[i] = Some(v);
+        v.is_finite().then_some(v)
+    }
+
     fn eval_one(
         &self,
         i: usize,

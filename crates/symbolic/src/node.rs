@@ -383,7 +383,16 @@ impl Pool {
     /// Substitute several roots sharing one memo.
     pub fn substitute_all(&mut self, es: &[ExprId], map: &HashMap<Leaf, ExprId>) -> Vec<ExprId> {
         let mut memo = FastMap::default();
-        let wanted = map.keys().fold(0, |m, &l| m | leaf_bit(l));
+        // the summary of the replaced leaves; a large map saturates it after a
+        // few hundred keys, so stop there (folding all keys of a map with 10⁵
+        // entries on every call made flattening quadratic)
+        let mut wanted = 0u64;
+        for &l in map.keys() {
+            wanted |= leaf_bit(l);
+            if wanted == u64::MAX {
+                break;
+            }
+        }
         es.iter()
             .map(|&e| self.subst_memo(e, map, wanted, &mut memo))
             .collect()

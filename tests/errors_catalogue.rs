@@ -6,33 +6,10 @@
 //! The entries are generated from one table; when a message changes, update
 //! the fragments here and the message in docs/errors.md.
 
+mod common;
+
+use common::binary::{kirchhoff, Run};
 use std::process::Command;
-
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn kirchhoff(args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_kirchhoff"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cannot run the kirchhoff binary");
-    let run = Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    };
-    assert!(
-        run.code != 101 && !run.stderr.contains("panicked"),
-        "kirchhoff {args:?} panicked (exit {}):\n{}",
-        run.code,
-        run.stderr
-    );
-    run
-}
 
 /// Run `args`; require the exit status and every fragment in the standard error.
 fn expect_status_and_message(args: &[&str], code: i32, fragments: &[&str]) -> Run {
@@ -1296,6 +1273,22 @@ fn numerical_initial_newton() {
     );
 }
 
+/// A switch of the continuous equations that the new equations drive straight
+/// back across (`SolveError::SlidingMode`): the massless flange pushed into a
+/// contact whose force exceeds the push (issue 7).
+#[test]
+fn numerical_sliding_mode() {
+    expect(
+        &["simulate", "tests/fixtures/failures/chattering.json"],
+        3,
+        &[
+            "numerical failure: chattering at t = 0.01",
+            "contact.gap",
+            "sliding mode",
+        ],
+    );
+}
+
 /// Ctrl-C during a sweep (`CliError::Interrupted`): exit 130, the finished
 /// points are written (tests/interrupt.rs checks the CSV itself).
 #[test]
@@ -1387,6 +1380,7 @@ fn numerical_no_equilibrium_initial() {
 const ENTRIES: &[&str] = &[
     "expr_too_long",
     "initial_newton",
+    "sliding_mode",
     "interrupted",
     "io",
     "invalid_json",

@@ -5,34 +5,11 @@
 //! models/examples/mass_spring.json; and the error cases (exit status and
 //! message, ../shared/spec/cli.md "Exit status").
 
+mod common;
+
+use common::binary::{kirchhoff, Run};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn kirchhoff(args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_kirchhoff"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cannot run the kirchhoff binary");
-    let run = Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    };
-    assert!(
-        run.code != 101 && !run.stderr.contains("panicked"),
-        "kirchhoff {args:?} panicked:\n{}",
-        run.stderr
-    );
-    run
-}
 
 /// Run and require success.
 fn ok(args: &[&str]) -> Run {

@@ -10,38 +10,10 @@
 //!
 //! Models: tests/fixtures/catalogue/{blow_up,nan_output,no_equilibrium,robust_chain}.json.
 
+mod common;
+
+use common::binary::{kirchhoff, kirchhoff_in};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn kirchhoff_in(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_kirchhoff"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("cannot run the kirchhoff binary");
-    let run = Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    };
-    assert!(
-        run.code != 101 && !run.stderr.contains("panicked"),
-        "kirchhoff {args:?} panicked (exit {}):\n{}",
-        run.code,
-        run.stderr
-    );
-    run
-}
-
-fn kirchhoff(args: &[&str]) -> Run {
-    kirchhoff_in(Path::new(env!("CARGO_MANIFEST_DIR")), args)
-}
 
 fn model(name: &str) -> String {
     format!(
@@ -452,8 +424,7 @@ fn simulate_writes_only_where_asked() {
     }
 }
 
-// ------------------------------------------------------- known bugs
-// Ignored until fixed: `cargo test --test robustness -- --ignored`.
+// ------------------------------------- bugs these checks found, since fixed
 
 /// `linearize M.json --out M.json` and `freqresp ... --out M.json` replace the
 /// model with their results (exit 0); only `simulate` checks.
@@ -597,17 +568,21 @@ fn the_same_loop_with_a_real_root_initialises_to_it() {
 /// outcomes are exit 3 with "chattering" and the time, or a result in which
 /// the contact is on whenever the flange is inside it (force −20 N there).
 ///
-/// Known bug (crates/solve/src/driver.rs, restart masking of a root that
-/// "bounces"): the contact switches off at x = gap (t = 10 ms), the flange
-/// moves back in, and the return crossing is masked, so the contact stays
-/// off while the flange drifts to x = −8 mm at 0.1 s with zero contact
-/// force — a silently wrong result, exit 0.
+/// Regression test for issue 7: the restart masking of a root that
+/// "bounces" (crates/solve/src/driver.rs) hid the flange's return into the
+/// contact, which then stayed off while the flange drifted to x = −8 mm with
+/// zero contact force — exit 0 with a wrong result. A switch of the
+/// continuous equations that turns straight back is now a sliding mode.
 #[test]
-#[ignore = "known bug: a root that turns back at once after an event is masked (driver.rs); see docs/robustness.md"]
 fn a_sliding_mode_chatters_or_keeps_the_contact_consistent() {
     let run = kirchhoff(&["simulate", &failure_model("chattering.json")]);
     if run.code == 3 {
         assert!(run.stderr.contains("chattering at t = "), "{}", run.stderr);
+        assert!(
+            run.stderr.contains("sliding mode") && run.stderr.contains("contact.gap"),
+            "the message names the switch (the contact's gap relation) and the cause: {}",
+            run.stderr
+        );
         let t = number_after(&run.stderr, "chattering at t = ");
         assert!(
             (t - 0.01).abs() < 1e-6,

@@ -7,11 +7,13 @@
 //! - [`shared_dir`] / [`msl_reference_dir`]: where `../shared` is, if anywhere;
 //! - [`simulate_file`] / [`simulate_on_reference_grid`]: run a model file
 //!   through the library API, the way `kirchhoff simulate` does;
-//! - [`brake`]: modes at a transient's state and brake-torque statistics.
+//! - [`brake`]: modes at a transient's state and brake-torque statistics;
+//! - [`binary`]: the real `kirchhoff` binary, run with a panic always a failure.
 
 // Each test binary uses a different part of this module.
 #![allow(dead_code)]
 
+pub mod binary;
 pub mod brake;
 
 use std::path::{Path, PathBuf};

@@ -28,6 +28,8 @@ pub struct ModelSystem<'a> {
     jac_regs: RefCell<Vec<f64>>,
     root_regs: RefCell<Vec<f64>>,
     last_fired: RefCell<Vec<f64>>,
+    /// [`Dae::root_scale`] of each root function.
+    root_scale: Vec<f64>,
     tol: f64,
     /// The hybrid state after every handled event, to evaluate outputs with
     /// what was in force at each output row.
@@ -39,7 +41,8 @@ pub struct ModelSystem<'a> {
 /// Event iterations before the discrete part is declared chattering.
 const MAX_EVENT_ITERATIONS: usize = 50;
 
-/// Relative width of the zero-crossing hysteresis (see [`ModelSystem::roots`]).
+/// Relative width of the zero-crossing hysteresis (see [`ModelSystem::roots`]), in units
+/// of each root function's scale ([`Dae::root_scale`]).
 const HYSTERESIS: f64 = 1e-12;
 
 impl<'a> ModelSystem<'a> {
@@ -58,6 +61,9 @@ impl<'a> ModelSystem<'a> {
             jac_regs: RefCell::new(jr),
             root_regs: RefCell::new(or),
             last_fired: RefCell::new(vec![f64::NEG_INFINITY; dae.relations.len()]),
+            root_scale: (0..dae.relations.len())
+                .map(|k| dae.root_scale(k))
+                .collect(),
             tol,
             history: RefCell::new(Vec::new()),
             initial_snapshot: RefCell::new(None),
@@ -269,7 +275,7 @@ impl DaeSystem for ModelSystem<'_> {
                 (1, false) | (-1, true) => -1.0,
                 _ => 0.0,
             };
-            *g += side * HYSTERESIS * (1.0 + g.abs());
+            *g += side * HYSTERESIS * (self.root_scale[k] + g.abs());
         }
     }
     fn next_time_event(&self, t: f64) -> Option<f64> {
@@ -334,5 +340,11 @@ impl DaeSystem for ModelSystem<'_> {
     }
     fn state_name(&self, i: usize) -> String {
         self.dae.states[i].name.clone()
+    }
+    fn root_switches_dynamics(&self, i: usize) -> bool {
+        self.dae.relation_in_rhs[i]
+    }
+    fn root_name(&self, i: usize) -> String {
+        format!("`{}`", self.dae.relation_text(i))
     }
 }

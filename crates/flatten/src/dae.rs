@@ -3,7 +3,7 @@
 //! Rows, the exact sparse Jacobian and the zero-crossing functions are
 //! compiled to tapes once; evaluation allocates nothing.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use indexmap::IndexMap;
 use kirchhoff_components::Dimension;
@@ -57,6 +57,12 @@ pub struct Dae {
     /// +1 when a relation is true on the side `lhs − rhs > 0` (>, >=), −1
     /// when true on the side `< 0` (<, <=), 0 for == and != (no crossing).
     pub relation_sense: Vec<i8>,
+    /// Whether relation `k` selects between branches of the continuous
+    /// equations themselves (a contact written `if δ > 0 then … else 0`),
+    /// rather than feeding only discrete updates (a friction state machine,
+    /// a `when` condition). The solver reports such a relation that turns
+    /// back at once after its event as a sliding mode.
+    pub relation_in_rhs: Vec<bool>,
     /// For relations that depend on time alone, linearly (`t < T`): the slope
     /// dg/dt of their function; they switch at known instants (time events).
     pub time_slope: Vec<Option<f64>>,
@@ -268,6 +274,8 @@ impl Dae {
                 _ => 0,
             })
             .collect();
+        let in_rows: HashSet<ExprId> = inst.pool.relations(&rows).into_iter().collect();
+        let relation_in_rhs: Vec<bool> = relations.iter().map(|r| in_rows.contains(r)).collect();
         let time_slope: Vec<Option<f64>> = root_fns
             .iter()
             .map(|&g| {
@@ -331,6 +339,7 @@ impl Dae {
             relations,
             root_fns,
             relation_sense,
+            relation_in_rhs,
             time_slope,
             variables,
             units,
@@ -636,6 +645,33 @@ impl Dae {
             Leaf::Param(p) => self.params.names[p as usize].clone(),
             Leaf::Time => "time".into(),
         }
+    }
+
+    /// The magnitude of root function `k`: the largest nominal magnitude, by dimension
+    /// (not inflated by start values), of the states it reads; 1 when it reads none. A
+    /// zero-crossing hysteresis relative to it is equally small for a contact gap in metres
+    /// and an accumulator's liquid volume in m³.
+    pub fn root_scale(&self, k: usize) -> f64 {
+        self.pool
+            .leaves(self.root_fns[k])
+            .iter()
+            .filter_map(|l| match l {
+                Leaf::Var(v) => self.state_of_var.get(v),
+                _ => None,
+            })
+            .map(|&i| nominal_of(self.states[i as usize].dim))
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
+            .unwrap_or(1.0)
+    }
+
+    /// Relation `k` as the user would write it, for messages.
+    pub fn relation_text(&self, k: usize) -> String {
+        let name = |l: Leaf| self.leaf_name(l);
+        let pr = Printer {
+            pool: &self.pool,
+            name: &name,
+        };
+        pr.print(self.relations[k])
     }
 
     fn print_system(&self) -> Vec<String> {

@@ -196,7 +196,18 @@ enum Outcome {
         t: f64,
         y: Vec<f64>,
         fired: Vec<(usize, f64)>,
+        crossing: Crossing,
     },
+}
+
+/// How the state arrived at a state event, for telling a bounce from a sliding mode.
+#[derive(Clone, Copy, Default)]
+struct Crossing {
+    /// The event re-initialised a differential state.
+    states_jumped: bool,
+    /// Length of the step in which the roots crossed (the roots' `before` values are from its
+    /// start); 0 for time events.
+    step: f64,
 }
 
 /// Output times: `t_start + k dt` for `k < inner`, then `t_end`.
@@ -284,6 +295,7 @@ where
     drv.initialise(&mut y)?;
     let mut t = opts.t_start;
     let mut fired: Vec<(usize, f64)> = Vec::new();
+    let mut crossing = Crossing::default();
     let mut h0 = opts.h0;
     loop {
         if drv.settle(&mut t, &mut y, &mut fired)? {
@@ -293,7 +305,8 @@ where
         let outcome = match opts.method {
             Method::Esdirk34 => {
                 let order = Tableau::<f64>::esdirk34().order();
-                let state: RkState<M::V> = drv.state(&problem, &y, t, h, order, &fired)?;
+                let state: RkState<M::V> =
+                    drv.state(&problem, &y, t, h, order, &fired, crossing)?;
                 let solver = problem
                     .esdirk34_solver::<M::LS>(state)
                     .map_err(setup_error)?;
@@ -301,14 +314,15 @@ where
             }
             Method::TrBdf2 => {
                 let order = Tableau::<f64>::tr_bdf2().order();
-                let state: RkState<M::V> = drv.state(&problem, &y, t, h, order, &fired)?;
+                let state: RkState<M::V> =
+                    drv.state(&problem, &y, t, h, order, &fired, crossing)?;
                 let solver = problem
                     .tr_bdf2_solver::<M::LS>(state)
                     .map_err(setup_error)?;
                 drv.segment(solver)?
             }
             Method::Bdf => {
-                let state: BdfState<M::V> = drv.state(&problem, &y, t, h, 1, &fired)?;
+                let state: BdfState<M::V> = drv.state(&problem, &y, t, h, 1, &fired, crossing)?;
                 let solver = problem.bdf_solver::<M::LS>(state).map_err(setup_error)?;
                 drv.segment(solver)?
             }
@@ -319,10 +333,12 @@ where
                 t: t_event,
                 y: y_event,
                 fired: f,
+                crossing: c,
             } => {
                 t = t_event;
                 y = y_event;
                 fired = f;
+                crossing = c;
                 drv.restart(t, &mut y)?;
             }
         }
@@ -363,6 +379,10 @@ struct Driver<'s, S: ?Sized, M: Backend> {
     y_tmp: Vec<f64>,
     g_a: Vec<f64>,
     g_b: Vec<f64>,
+    /// Roots advanced along the motion from before the last event.
+    g_old: Vec<f64>,
+    /// The right-hand side just before the last state event, with the modes before it.
+    dy_before: Vec<f64>,
 }
 
 impl<'s, S: DaeSystem + ?Sized, M: Backend> Driver<'s, S, M>
@@ -400,6 +420,8 @@ where
             y_tmp: vec![0.0; n],
             g_a: vec![0.0; n_roots],
             g_b: vec![0.0; n_roots],
+            g_old: vec![0.0; n_roots],
+            dy_before: vec![0.0; n],
         }
     }
 
@@ -552,7 +574,10 @@ where
     }
 
     /// A solver state at `t` with state `y`, its derivative, and a step size; masks the roots
-    /// that just fired and are moving back to the side they came from.
+    /// that just fired and are moving back to the side they came from, or reports a sliding
+    /// mode when such a root switches the continuous equations (see
+    /// [`DaeSystem::root_switches_dynamics`]).
+    #[allow(clippy::too_many_arguments)]
     fn state<St: OdeSolverState<M::V>>(
         &mut self,
         problem: &OdeSolverProblem<SystemEquations<'s, S, M>>,
@@ -561,6 +586,7 @@ where
         h: Option<f64>,
         order: usize,
         fired: &[(usize, f64)],
+        crossing: Crossing,
     ) -> Result<St, SolveError> {
         let eqn = &problem.eqn;
         eqn.set_init(y);
@@ -603,6 +629,17 @@ where
         // value is the true one, so a return across zero within the first step (a flight shorter
         // than the step) is still a sign change that diffsol locates. A root pushed on through in
         // the same direction is not masked, so an immediate repeat is seen (chattering).
+        //
+        // That holds for roots of discrete logic, for bounces (the event re-initialised a
+        // state) and for a switch between branches that agree at the surface (a table
+        // breakpoint, an end stop written continuously): there the motion just turns. A switch
+        // of the continuous equations that left the states as they were is different when the
+        // old equations carried the root across and the new ones drive it straight back: on
+        // both sides the motion is onto the surface, a sliding mode. Masking its return would
+        // leave the switch on the wrong side for the rest of the run, a silently wrong result
+        // (issue 7); it is reported instead. Both rates must be real, not round-off of a rate
+        // that is zero on one side (a friction element that has just stuck): each at least
+        // 1e-6 of the rate at which the root approached over the last step.
         eqn.clear_masks();
         if !fired.is_empty() {
             let delta = 1e-3 * state.as_ref().h;
@@ -611,11 +648,40 @@ where
                 *yt = yi + delta * di;
             }
             eqn.eval_roots_raw(t + delta, &self.y_tmp, &mut self.g_b);
+            let mut sliding = Vec::new();
+            let mut old_rates_known = false;
             for &(i, before) in fired {
                 let slope = self.g_b[i] - self.g_a[i];
-                if slope.is_finite() && slope * before > 0.0 {
+                if !(slope.is_finite() && slope * before > 0.0) {
+                    continue;
+                }
+                if crossing.states_jumped
+                    || crossing.step <= 0.0
+                    || !self.sys.root_switches_dynamics(i)
+                {
+                    eqn.set_mask(t, i, slope.signum());
+                    continue;
+                }
+                if !old_rates_known {
+                    // the roots along the motion from before the event, from the same state
+                    for (k, (yt, yi)) in self.y_tmp.iter_mut().zip(y).enumerate() {
+                        let rate = if k < self.nd { self.dy_before[k] } else { 0.0 };
+                        *yt = yi + delta * rate;
+                    }
+                    eqn.eval_roots_raw(t + delta, &self.y_tmp, &mut self.g_old);
+                    old_rates_known = true;
+                }
+                let slope_old = self.g_old[i] - self.g_a[i];
+                let approach = (before * delta / crossing.step).abs();
+                let real = |r: f64| r.is_finite() && r.abs() > 1e-6 * approach;
+                if slope_old * before < 0.0 && real(slope) && real(slope_old) {
+                    sliding.push(self.sys.root_name(i));
+                } else {
                     eqn.set_mask(t, i, slope.signum());
                 }
+            }
+            if !sliding.is_empty() {
+                return Err(SolveError::SlidingMode { t, roots: sliding });
             }
         }
         Ok(state)
@@ -658,6 +724,7 @@ where
                 t: t0,
                 y: M::slice(s.state().y).to_vec(),
                 fired: Vec::new(),
+                crossing: Crossing::default(),
             });
         }
         s.set_stop_time(tstop).map_err(|e| self.step_error(s, e))?;
@@ -692,6 +759,7 @@ where
                             t,
                             y,
                             fired: Vec::new(),
+                            crossing: Crossing::default(),
                         });
                     }
                     (tstop, stop_is_event) = self.next_stop(t);
@@ -700,6 +768,7 @@ where
                             t,
                             y,
                             fired: Vec::new(),
+                            crossing: Crossing::default(),
                         });
                     }
                     s.set_stop_time(tstop).map_err(|e| self.step_error(s, e))?;
@@ -733,14 +802,25 @@ where
                         fired.push(index);
                         fired.sort_unstable();
                     }
+                    // the motion that carried the roots across, before the event switches it
+                    self.sys.rhs(t_root, &y_left, &mut self.dy_before);
+                    self.stats.rhs_evals += 1;
                     let mut y = y_left.clone();
                     let changed = self.handle(t_root, &mut y, &fired, false, &y_left)?;
                     if changed || tstop - t_root <= self.tiny(t_root) {
                         let fired = fired.iter().map(|&i| (i, self.g_a[i])).collect();
+                        let states_jumped = y[..self.nd]
+                            .iter()
+                            .zip(&y_left[..self.nd])
+                            .any(|(a, b)| a.to_bits() != b.to_bits());
                         return Ok(Outcome::Restart {
                             t: t_root,
                             y,
                             fired,
+                            crossing: Crossing {
+                                states_jumped,
+                                step: t_root - t_prev,
+                            },
                         });
                     }
                     // nothing changed: carry on with this solver from the root (state_mut_back

@@ -154,6 +154,18 @@ pub enum SolveError {
         events: usize,
     },
 
+    /// A root that switches the continuous equations turned straight back after its event
+    /// with no state re-initialised: on each side of its switching surface the dynamics push
+    /// the state onto it (a Filippov sliding mode), so the model would switch back and forth
+    /// without end.
+    #[error(
+        "chattering at t = {t}: the switch {} flipped and the new equations drive the motion \
+         straight back across it (a sliding mode: on both sides the motion is towards the switching surface); give the \
+         switching part inertia or compliance, or write a smooth law",
+        names(.roots)
+    )]
+    SlidingMode { t: f64, roots: Vec<String> },
+
     /// diffsol refused to set up the problem or the solver.
     #[error("solver setup failed: {cause}")]
     SolverSetup { cause: String },

@@ -39,8 +39,11 @@
 //! right-limit state (order one, new step size, new Jacobian); if not, the same solver simply
 //! continues. A root that just fired and that the new dynamics carry back to the side it came
 //! from (a bounce) reports that side at the restart instant, so its return from zero is not
-//! mistaken for a new crossing; every later evaluation is the true value. More than a few events
-//! at the same instant are reported as [`SolveError::Chattering`].
+//! mistaken for a new crossing; every later evaluation is the true value. A root that switches
+//! the continuous equations ([`DaeSystem::root_switches_dynamics`]) and turns back although no
+//! state jumped and the old equations carried it across is a sliding mode
+//! ([`SolveError::SlidingMode`]). More than a few events at the same instant are reported as
+//! [`SolveError::Chattering`].
 
 mod backend;
 mod driver;

@@ -49,6 +49,23 @@ pub trait DaeSystem {
     /// at zero fires only once it has taken a sign and changes it.
     fn roots(&self, _t: f64, _y: &[f64], _out: &mut [f64]) {}
 
+    /// Whether root `i` switches the continuous equations themselves (a contact force written
+    /// `if δ > 0 then k·δ else 0`), as opposed to feeding only discrete logic (a friction state
+    /// machine, a `when` condition, a latch). After an event of such a root that left the
+    /// differential states as they were, the new dynamics taking the root straight back across
+    /// its threshold means both sides push onto the switching surface: a sliding mode, which
+    /// the solver reports instead of stepping through it. Roots of discrete logic that turn
+    /// back (a bounce after re-initialisation, a latched relay) are carried on. Default: no
+    /// root switches the dynamics.
+    fn root_switches_dynamics(&self, _i: usize) -> bool {
+        false
+    }
+
+    /// Name of root `i` for error messages, e.g. `"contact.delta > 0"`.
+    fn root_name(&self, i: usize) -> String {
+        format!("root {i}")
+    }
+
     /// Next time event strictly after `t` (e.g. a step input's start time), if any.
     fn next_time_event(&self, _t: f64) -> Option<f64> {
         None

@@ -293,6 +293,81 @@ fn a_root_that_refires_at_the_same_instant_is_reported_as_chattering() {
     }
 }
 
+/// `x' = −1` above the switch `x = 0` and `x' = +1` below it: both sides drive the state onto
+/// the surface (a Filippov sliding mode). The switch is a branch of the continuous equations.
+struct Sliding {
+    below: Cell<bool>,
+}
+
+impl DaeSystem for Sliding {
+    fn size(&self) -> usize {
+        1
+    }
+    fn n_differential(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, _y: &[f64], out: &mut [f64]) {
+        out[0] = if self.below.get() { 1.0 } else { -1.0 };
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        vec![]
+    }
+    fn jacobian(&self, _t: f64, _y: &[f64], _v: &mut [f64]) {}
+    fn n_roots(&self) -> usize {
+        1
+    }
+    fn roots(&self, _t: f64, y: &[f64], out: &mut [f64]) {
+        out[0] = y[0];
+    }
+    fn handle_event(
+        &self,
+        _t: f64,
+        _y: &mut [f64],
+        _roots: &[usize],
+        _time_event: bool,
+    ) -> Result<bool, EventError> {
+        self.below.set(!self.below.get());
+        Ok(true)
+    }
+    fn root_switches_dynamics(&self, _i: usize) -> bool {
+        true
+    }
+    fn root_name(&self, _i: usize) -> String {
+        "x < 0".into()
+    }
+}
+
+/// Regression test for issue 7: the return of a root that turns back at once after its
+/// event used to be masked as a bounce, leaving the mode on the wrong side for ever.
+#[test]
+fn a_switch_that_both_sides_drive_onto_is_reported_as_a_sliding_mode() {
+    for method in METHODS {
+        let opts = SolverOptions {
+            t_end: 2.0,
+            method,
+            ..Default::default()
+        };
+        let sys = Sliding {
+            below: Cell::new(false),
+        };
+        // from x = 1 at unit speed the surface is reached at t = 1
+        match simulate(&sys, vec![1.0], &opts) {
+            Err(SolveError::SlidingMode { t, roots }) => {
+                assert!(
+                    (t - 1.0).abs() < 1e-6,
+                    "{method:?}: reached x = 0 at t = {t}"
+                );
+                assert_eq!(roots, vec!["x < 0".to_string()]);
+            }
+            Err(other) => panic!("{method:?}: expected a sliding mode, got {other}"),
+            Ok(sol) => panic!(
+                "{method:?}: expected a sliding mode, the run finished with x = {:?}",
+                sol.states.last()
+            ),
+        }
+    }
+}
+
 /// A handler error reaches the caller as `SolveError::Event`.
 struct FailingHandler;
 

@@ -6,10 +6,11 @@
 //! equilibrium growing at the unstable eigenvalue's rate and frequency. Parameters and
 //! the comparison with the paper: docs/models/chevillot_70dof.md.
 
+mod common;
+
 use std::f64::consts::PI;
 
 use kirchhoff::analysis::{equilibrium, linearize, modes, EquilibriumOptions, Mode};
-use kirchhoff::cli::simulate::{run_simulation_from, setup, SimulateArgs};
 use kirchhoff::flatten::Dae;
 
 const MODEL: &str = "models/brakes/chevillot_70dof.json";
@@ -167,26 +168,17 @@ fn transient_from_equilibrium_grows_at_the_unstable_eigenvalue() {
         .filter(|m| !m.stable)
         .max_by(|a, b| a.re.total_cmp(&b.re))
         .expect("an unstable mode");
-    // 40 ms: the kick has passed and the fastest whirl dominates (debug-profile test time)
-    // as `kirchhoff simulate` does for `"initial": "equilibrium"` (tests/common's
-    // simulate_loaded starts from the given values)
-    let args = SimulateArgs {
-        model: path(),
-        t_end: Some("0.04".into()),
-        output_interval: Some("5e-5".into()),
-        out: None,
-        vars: Some(vec!["S2_y.x".into()]),
-        set: Vec::new(),
-        rtol: None,
-        atol: None,
-        initial: None,
-        solver: None,
-        stats: false,
-        plot: None,
-    };
-    let setup = setup(&model, &dae, &args).expect("the experiment is valid");
-    let start = equilibrium_of(&dae);
-    let r = run_simulation_from(&dae, &setup, Some(start)).expect("the transient runs");
+    // 40 ms: the kick has passed and the fastest whirl dominates (debug-profile test time);
+    // the model starts from its static equilibrium (`"initial": "equilibrium"`)
+    let r = common::simulate_loaded(
+        &path(),
+        &model,
+        &dae,
+        Some(0.04),
+        Some(5e-5),
+        Some(&["S2_y.x"]),
+    )
+    .expect("the transient runs");
     let x = r.column("S2_y.x").expect("output");
     let window = |a: f64, b: f64| -> Vec<(f64, f64)> {
         r.time

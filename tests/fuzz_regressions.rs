@@ -8,31 +8,19 @@
 //! A stack overflow or an abort cannot be caught in-process; those would end
 //! this test binary with a signal, which fails it just the same.
 
+mod common;
+
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use common::files_below;
 use kirchhoff::cli::fuzz_entry;
 
 /// Per-input budget in the debug test profile. The slowest kept input, a
 /// 50 000-segment pipe (about 100 000 states), flattens in ≈ 8 s there:
 /// flattening is linear in the segment count (0.4 s at 2000, 1.6 s at 10 000).
 const BUDGET: Duration = Duration::from_secs(60);
-
-fn files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .collect();
-    entries.sort();
-    for p in entries {
-        if p.is_dir() {
-            files(&p, out);
-        } else {
-            out.push(p);
-        }
-    }
-}
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -77,8 +65,7 @@ fn replay_within(path: &Path, budget: Duration) -> Result<(), String> {
 
 #[test]
 fn the_kept_fuzz_corpus_replays_without_panic_or_hang() {
-    let mut inputs = Vec::new();
-    files(&root().join("tests/fixtures/fuzz_corpus"), &mut inputs);
+    let inputs = files_below(&root().join("tests/fixtures/fuzz_corpus"), None);
     assert!(
         inputs.len() >= 100,
         "the kept corpus has its inputs ({} found)",
@@ -107,10 +94,9 @@ fn the_kept_fuzz_corpus_replays_without_panic_or_hang() {
 /// end in an error naming the missing file, never a panic).
 #[test]
 fn the_seed_netlists_replay_without_panic() {
-    let mut inputs = Vec::new();
-    files(&root().join("models"), &mut inputs);
+    let mut inputs = files_below(&root().join("models"), None);
     let n_models = inputs.len();
-    files(&root().join("tests/fixtures/catalogue"), &mut inputs);
+    inputs.extend(files_below(&root().join("tests/fixtures/catalogue"), None));
     inputs.retain(|p| p.extension().is_some_and(|e| e == "json"));
     let mut models_ok = 0;
     for (i, p) in inputs.iter().enumerate() {

@@ -18,8 +18,8 @@ pub mod brake;
 
 use std::path::{Path, PathBuf};
 
-use kirchhoff::cli::simulate::{setup, SimulateArgs};
-use kirchhoff::cli::{load, run_simulation, SimulationResult};
+use kirchhoff::cli::simulate::{initial_state, run_simulation_from, setup, SimulateArgs};
+use kirchhoff::cli::{load, SimulationResult};
 use kirchhoff::flatten::Dae;
 use kirchhoff::netlist::Model;
 
@@ -338,7 +338,9 @@ pub fn simulate_loaded(
         plot: None,
     };
     let setup = setup(model, dae, &args).map_err(|e| e.to_string())?;
-    run_simulation(dae, &setup).map_err(|e| e.to_string())
+    // from the static equilibrium when the model asks for it, as `kirchhoff simulate` does
+    let start = initial_state(model, dae, None).map_err(|e| e.to_string())?;
+    run_simulation_from(dae, &setup, start).map_err(|e| e.to_string())
 }
 
 /// The reference's stop time and its equidistant output interval (the grid

@@ -369,6 +369,34 @@ pub fn run_simulation(dae: &Dae, setup: &SimulationSetup) -> Result<SimulationRe
     run_simulation_from(dae, setup, None)
 }
 
+/// Where a transient starts: the static equilibrium when `--initial equilibrium` is given, or
+/// the model says `"initial": "equilibrium"` and no flag overrides it; otherwise `None`, the
+/// model's start values.
+pub fn initial_state(
+    model: &Model,
+    dae: &Dae,
+    initial_flag: Option<&str>,
+) -> Result<Option<Vec<f64>>, CliError> {
+    let from_equilibrium = match initial_flag {
+        Some(i) => i == "equilibrium",
+        None => model.initial.value == kirchhoff_netlist::Initial::Equilibrium,
+    };
+    if !from_equilibrium {
+        return Ok(None);
+    }
+    let eq = kirchhoff_analysis::equilibrium(
+        dae,
+        &dae.p,
+        &dae.y0(),
+        &kirchhoff_analysis::EquilibriumOptions::default(),
+    )
+    .map_err(|e| CliError::Analysis {
+        flag: "--initial equilibrium".into(),
+        source: e,
+    })?;
+    Ok(Some(eq.y))
+}
+
 /// Run a transient from a given solver vector (e.g. a static equilibrium), or from the model's start values.
 pub fn run_simulation_from(
     dae: &Dae,
@@ -481,25 +509,7 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
             });
         }
     }
-    let from_equilibrium = match args.initial.as_deref() {
-        Some(i) => i == "equilibrium",
-        None => model.initial.value == kirchhoff_netlist::Initial::Equilibrium,
-    };
-    let start = if from_equilibrium {
-        let eq = kirchhoff_analysis::equilibrium(
-            &dae,
-            &dae.p,
-            &dae.y0(),
-            &kirchhoff_analysis::EquilibriumOptions::default(),
-        )
-        .map_err(|e| CliError::Analysis {
-            flag: "--initial equilibrium".into(),
-            source: e,
-        })?;
-        Some(eq.y)
-    } else {
-        None
-    };
+    let start = initial_state(&model, &dae, args.initial.as_deref())?;
     let result = run_simulation_from(&dae, &setup, start)?;
     if args.stats {
         eprintln!("{}", result.stats);

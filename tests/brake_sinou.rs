@@ -245,8 +245,13 @@ fn whirl_appears_near_25_hz_from_the_coalescence_of_two_modes() {
         "a flutter pair: one damping goes negative, its partner more positive"
     );
     // the growing mode is a wobble of the stack with the axle in both perpendicular planes
-    // (the paper's whirl shape, its Figs. 8 and 20)
-    let growing = last.iter().find(|m| m.re > 0.0).unwrap();
+    // (the paper's whirl shape, its Figs. 8 and 20); a sweep keeps eigenvalues only, so the
+    // shape comes from the modes at the last point
+    let at_last = modes_with(&dae, &[("mu", mus[mus.len() - 1])]);
+    let growing = at_last
+        .iter()
+        .find(|m| m.re > 0.0 && WHIRL.contains(&m.freq_hz))
+        .expect("the whirl grows at the last μ");
     let share = |names: &[&str]| -> f64 {
         growing
             .participation

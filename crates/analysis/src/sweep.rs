@@ -11,12 +11,44 @@ use rayon::prelude::*;
 use crate::{equilibrium, linearize, modes, AnalysisError, EquilibriumOptions, Mode};
 
 /// The modes at one parameter point, in tracked order.
+///
+/// A sweep keeps the eigenvalues of every point (index, frequency, damping,
+/// λ, stability) but not the mode shapes and participations: a 100 × 100 map
+/// of a 15-DOF model would hold ≈ 0.5 GB of them. Shapes are used while the
+/// sweep runs, to track each mode from one point to the next, and dropped
+/// after; [`point`] gives them at any chosen parameter values.
 #[derive(Clone, Debug)]
 pub struct SweepPoint {
     pub values: Vec<f64>,
+    /// The modes, with empty `shape` and `participation`.
     pub modes: Vec<Mode>,
-    /// Complex state-space eigenvectors of the modes (for tracking).
+    /// Complex state-space eigenvectors of the modes, for tracking; kept only
+    /// for the last point of a line while the sweep runs.
     shapes: Vec<Vec<(f64, f64)>>,
+}
+
+impl SweepPoint {
+    /// This point as a sweep reports it: eigenvalues only.
+    fn without_shapes(&self) -> SweepPoint {
+        SweepPoint {
+            values: self.values.clone(),
+            modes: self
+                .modes
+                .iter()
+                .map(|m| Mode {
+                    index: m.index,
+                    freq_hz: m.freq_hz,
+                    damping_ratio: m.damping_ratio,
+                    re: m.re,
+                    im: m.im,
+                    stable: m.stable,
+                    shape: Vec::new(),
+                    participation: Vec::new(),
+                })
+                .collect(),
+            shapes: Vec::new(),
+        }
+    }
 }
 
 /// Parameter vector with named parameters replaced (dependent expressions re-evaluated).
@@ -162,8 +194,8 @@ pub fn sweep_line_until(
                 if let Some(prev) = &last {
                     sp = track(prev, sp);
                 }
-                last = Some(sp.clone());
-                out.push(Ok(sp));
+                out.push(Ok(sp.without_shapes()));
+                last = Some(sp);
             }
             Err(e) => out.push(Err(e.to_string())),
         }

@@ -222,3 +222,66 @@ fn transient_from_equilibrium_grows_at_the_unstable_eigenvalue() {
         peak.0
     );
 }
+
+const SEPARATING: &str = "models/brakes/chevillot_70dof_separating.json";
+
+/// The separating contact law changes nothing while the faces touch everywhere: the static
+/// state (parallel faces, compressed) and the modes at it are those of the closed forms.
+#[test]
+fn separating_contact_has_the_same_equilibrium_and_modes() {
+    let full = load(&[]);
+    let (_, cut) = kirchhoff::cli::load(&common::workspace_path(SEPARATING))
+        .expect("the separating variant loads");
+    let (y_full, y_cut) = (equilibrium_of(&full), equilibrium_of(&cut));
+    let d = |dae: &Dae, y: &[f64]| value(dae, "contact1.d", y);
+    assert!(
+        (d(&full, &y_full) - d(&cut, &y_cut)).abs() < 1e-12,
+        "same compression at equilibrium (full contact): {} vs {} m",
+        d(&full, &y_full),
+        d(&cut, &y_cut)
+    );
+    let (m_full, m_cut) = (modes_of(&full), modes_of(&cut));
+    assert_eq!(m_full.len(), m_cut.len());
+    for (a, b) in m_full.iter().zip(&m_cut) {
+        assert!(
+            (a.re - b.re).abs() <= 1e-6 * (1.0 + a.re.abs().max(a.im.abs()))
+                && (a.im - b.im).abs() <= 1e-6 * (1.0 + a.im.abs()),
+            "same eigenvalue at the full-contact equilibrium: {} {}i vs {} {}i",
+            a.re,
+            a.im,
+            b.re,
+            b.im
+        );
+    }
+}
+
+/// With the stress cut where the faces part, the 391 Hz whirl that grows at 167/s from the
+/// equilibrium stops growing once it opens the interfaces (by ≈ 0.1 s): a bounded, limit-cycle
+/// like oscillation, where the permanent-contact closed forms let it grow to tilts of order
+/// 1 rad by 0.1 s (docs/models/chevillot_70dof.md).
+#[test]
+fn separating_contact_saturates_the_whirl() {
+    let path = common::workspace_path(SEPARATING);
+    let (model, dae) = kirchhoff::cli::load(&path).expect("loads");
+    let r = common::simulate_loaded(
+        &path,
+        &model,
+        &dae,
+        Some(0.3),
+        Some(1e-4),
+        Some(&["S2_th.phi"]),
+    )
+    .expect("the 0.3 s transient runs");
+    let x = r.column("S2_th.phi").expect("output");
+    let p2p = |a: f64, b: f64| common::brake::mean_and_p2p(&r, x, a, b).1;
+    let (early, middle, late) = (p2p(0.02, 0.03), p2p(0.1, 0.15), p2p(0.25, 0.3));
+    assert!(
+        middle > 100.0 * early,
+        "the whirl grows from the equilibrium: tilt p2p {early:e} then {middle:e} rad"
+    );
+    assert!(
+        late < 3.0 * middle,
+        "then it saturates (at 167/s it would grow e^25 times from 0.125 to 0.275 s): \
+         {middle:e} rad over 0.1–0.15 s, {late:e} rad over 0.25–0.3 s"
+    );
+}

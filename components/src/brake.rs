@@ -136,8 +136,17 @@ static ANNULAR_CONTACT: ComponentSpec = ComponentSpec {
           `δ(r,ϑ) = d + r·sinϑ·a + r·cosϑ·b`, `d = stator_x − rotor_x − x_contact`, `a = theta_s − theta_r`, \
           `b = psi_s − psi_r` (chevillot eq. A.3 writes −r·cosϑ·b: there theta is about Y, psi about Z and ϑ is measured from Y — the same physics relabelled). \
           Normal stress (sinou eq. 3, chevillot eq. 1): `N = K1·δ + K2·δ² + K3·δ³` [Pa]; tangential stress \
-          `T = mu·N` (Coulomb, chevillot eqs. 2–3) along the slip. Permanent full contact is assumed, as in both \
-          papers (δ > 0 over the whole annulus, i.e. d > Re·√(a²+b²)); the polynomial is not cut at δ = 0. \
+          `T = mu·N` (Coulomb, chevillot eqs. 2–3) along the slip. `contact = \"full\"` (default) assumes permanent full \
+          contact, as in both papers (δ > 0 over the whole annulus, i.e. d > Re·√(a²+b²)): the polynomial is \
+          not cut at δ = 0 and the integrals have the closed forms below. `contact = \"separating\"` cuts the \
+          stress where the faces part (N = 0 for δ ≤ 0): for each of `n_theta` equally spaced angles ϑ_j \
+          the compression is linear in r, δ = d + r·s_j with s_j = a·sinϑ_j + b·cosϑ_j, so the touching part of \
+          the ray is one interval [r_a, r_b] (found from δ at Ri and Re without branching on the sign of s_j, \
+          so no state events arise) over which N·r and N·r² are integrated exactly as polynomials in r; the \
+          trapezoid rule in ϑ then sums the rays. It equals the closed forms to round-off in full contact \
+          (the integrands are trigonometric polynomials of degree ≤ 4 in ϑ) and is checked against a 2-D \
+          quadrature of the cut stress in partial contact; the integrals stay continuously differentiable \
+          since the stress vanishes at the edge of the contact patch. \
           Integrals over dA = r·dr·dϑ, with `A_k = π(Re^k − Ri^k)` and `ρ² = a² + b²` (exact for the cubic law; \
           they are chevillot eqs. A.4–A.9 in this frame and are checked against numerical quadrature in the unit tests): \
           normal force `F_N = ∫N dA = K1·A2·d + K2·(A2·d² + A4/4·ρ²) + K3·(A2·d³ + 3A4/4·d·ρ²)`; \
@@ -187,6 +196,14 @@ static ANNULAR_CONTACT: ComponentSpec = ComponentSpec {
         real("x_contact", Dimension::LENGTH, Default(0.0), "stator_x − rotor_x at which the faces touch (zero stress)"),
         real("w_rotor", Dimension::FREQUENCY, Optional, "prescribed rotor spin about +X [rad/s] when rotor_phi is unconnected (required then)"),
         real("w_reg", Dimension::FREQUENCY, Default(0.1), "slip speed of the tanh regularisation of sign(w_rel) [rad/s]"),
+        ParamSpec {
+            name: "contact",
+            kind: ParamKind::Choice(&["full", "separating"]),
+            dim: Dimension::NONE,
+            default: DefaultValue::Text("full"),
+            doc: "`full`: permanent contact, closed forms (chevillot App. A); `separating`: the stress is cut where the faces part",
+        },
+        real("n_theta", Dimension::NONE, Default(32.0), "angles of the ϑ quadrature of the `separating` law (an integer, 8…512)"),
     ],
     vars: &[
         var("d", Dimension::LENGTH, "mean compression stator_x − rotor_x − x_contact"),
@@ -207,9 +224,6 @@ impl Component for AnnularContact {
     fn equations(&self, s: &mut Scope) -> Result<(), ComponentError> {
         let (ri, re) = (s.p("Ri"), s.p("Re"));
         let (k1, k2, k3, mu) = (s.p("K1"), s.p("K2"), s.p("K3"), s.p("mu"));
-        // A_k = π(Re^k − Ri^k)
-        let area = |k: f64| std::f64::consts::PI * (re.powf(k) - ri.powf(k));
-        let (a2, a3, a4, a5, a6) = (area(2.0), area(3.0), area(4.0), area(5.0), area(6.0));
         let d = s.v("d");
         s.eq(
             d,
@@ -217,21 +231,30 @@ impl Component for AnnularContact {
         );
         let a = s.across("stator_theta") - s.across("rotor_theta");
         let b = s.across("stator_psi") - s.across("rotor_psi");
-        let rho2 = a * a + b * b;
-        let f_n = k1 * a2 * d
-            + k2 * (a2 * d * d + a4 / 4.0 * rho2)
-            + k3 * (a2 * d * d * d + 3.0 * a4 / 4.0 * d * rho2);
-        let tilt =
-            k1 * a4 / 4.0 + k2 * a4 / 2.0 * d + k3 * (3.0 * a4 / 4.0 * d * d + a6 / 8.0 * rho2);
-        let torque = k1 * (2.0 * a3 / 3.0) * d
-            + k2 * (2.0 * a3 / 3.0 * d * d + a5 / 5.0 * rho2)
-            + k3 * (2.0 * a3 / 3.0 * d * d * d + 3.0 * a5 / 5.0 * d * rho2);
-        let lateral =
-            k1 * a3 / 3.0 + k2 * (2.0 * a3 / 3.0) * d + k3 * (a3 * d * d + 3.0 * a5 / 20.0 * rho2);
+        let law = StressLaw { ri, re, k1, k2, k3 };
+        let ints = match s.text("contact") {
+            "full" => law.full_contact(d, a, b),
+            "separating" => {
+                let n = s.p("n_theta");
+                let n = s
+                    .value(n)
+                    .filter(|n| n.fract() == 0.0 && (8.0..=512.0).contains(n))
+                    .ok_or_else(|| {
+                        s.bad_param(
+                            "n_theta",
+                            "a whole number from 8 to 512, known when the model is flattened",
+                        )
+                    })?;
+                law.separating(s, d, a, b, n as usize)
+            }
+            other => {
+                return Err(s.bad_param("contact", format!("`full` or `separating`, got `{other}`")))
+            }
+        };
         let (fn_, m_th, m_ps) = (s.v("F_N"), s.v("M_theta"), s.v("M_psi"));
-        s.eq(fn_, f_n);
-        s.eq(m_th, a * tilt);
-        s.eq(m_ps, b * tilt);
+        s.eq(fn_, ints.force);
+        s.eq(m_th, ints.moment_theta);
+        s.eq(m_ps, ints.moment_psi);
         s.eq(s.through("stator_x"), fn_);
         s.eq(s.through("rotor_x"), -fn_);
         s.eq(s.through("stator_theta"), m_th);
@@ -258,11 +281,11 @@ impl Component for AnnularContact {
         let (w_rel, t_brake, tau) = (s.v("w_rel"), s.v("T_brake"), s.v("tau"));
         s.eq(w_rel, w_r - w_s);
         let sigma = (w_rel / s.p("w_reg")).tanh();
-        s.eq(t_brake, mu * torque);
+        s.eq(t_brake, mu * ints.torque);
         s.eq(tau, sigma * t_brake);
         let (f_y, f_z) = (s.v("F_y"), s.v("F_z"));
-        s.eq(f_y, -(sigma * mu * b * lateral));
-        s.eq(f_z, -(sigma * mu * a * lateral));
+        s.eq(f_y, -(sigma * mu * ints.n_cos));
+        s.eq(f_z, -(sigma * mu * ints.n_sin));
         if s.connected("stator_phi") {
             s.eq(s.through("stator_phi"), -tau);
         }
@@ -280,6 +303,129 @@ impl Component for AnnularContact {
             }
         }
         Ok(())
+    }
+}
+
+/// The cubic stress law of [`AnnularContact`] over the annulus Ri…Re.
+struct StressLaw<'a> {
+    ri: Ex<'a>,
+    re: Ex<'a>,
+    k1: Ex<'a>,
+    k2: Ex<'a>,
+    k3: Ex<'a>,
+}
+
+/// The stress integrals over the annulus: `∫N dA`, `∫N·r·sinϑ dA`, `∫N·r·cosϑ dA`,
+/// `∫N·r dA`, `∫N·sinϑ dA`, `∫N·cosϑ dA`.
+struct StressIntegrals<'a> {
+    force: Ex<'a>,
+    moment_theta: Ex<'a>,
+    moment_psi: Ex<'a>,
+    torque: Ex<'a>,
+    n_sin: Ex<'a>,
+    n_cos: Ex<'a>,
+}
+
+impl<'a> StressLaw<'a> {
+    /// Closed forms for permanent full contact (chevillot eqs. A.4–A.9 in this frame).
+    fn full_contact(&self, d: Ex<'a>, a: Ex<'a>, b: Ex<'a>) -> StressIntegrals<'a> {
+        let (ri, re, k1, k2, k3) = (self.ri, self.re, self.k1, self.k2, self.k3);
+        // A_k = π(Re^k − Ri^k)
+        let area = |k: f64| std::f64::consts::PI * (re.powf(k) - ri.powf(k));
+        let (a2, a3, a4, a5, a6) = (area(2.0), area(3.0), area(4.0), area(5.0), area(6.0));
+        let rho2 = a * a + b * b;
+        let force = k1 * a2 * d
+            + k2 * (a2 * d * d + a4 / 4.0 * rho2)
+            + k3 * (a2 * d * d * d + 3.0 * a4 / 4.0 * d * rho2);
+        let tilt =
+            k1 * a4 / 4.0 + k2 * a4 / 2.0 * d + k3 * (3.0 * a4 / 4.0 * d * d + a6 / 8.0 * rho2);
+        let torque = k1 * (2.0 * a3 / 3.0) * d
+            + k2 * (2.0 * a3 / 3.0 * d * d + a5 / 5.0 * rho2)
+            + k3 * (2.0 * a3 / 3.0 * d * d * d + 3.0 * a5 / 5.0 * d * rho2);
+        let lateral =
+            k1 * a3 / 3.0 + k2 * (2.0 * a3 / 3.0) * d + k3 * (a3 * d * d + 3.0 * a5 / 20.0 * rho2);
+        StressIntegrals {
+            force,
+            moment_theta: a * tilt,
+            moment_psi: b * tilt,
+            torque,
+            n_sin: a * lateral,
+            n_cos: b * lateral,
+        }
+    }
+
+    /// The stress cut at δ = 0: exact in r along each of `n` rays ϑ_j = 2πj/n, trapezoid in ϑ.
+    ///
+    /// Along a ray δ = d + r·s is linear in r, so `{δ > 0} ∩ [Ri, Re]` is one interval. With
+    /// u = δ(Ri), v = δ(Re), its ends as fractions of Re − Ri are
+    /// `t_a = min(1, max(0, −u) / max(v − u, ε))` and `t_b = 1 − min(1, max(0, −v) / max(u − v, ε))`
+    /// (t_a = 0 when u > 0, the crossing u/(u − v) when only v > 0, 1 when neither; likewise t_b),
+    /// written with min/max only, which are not state events. On it N(d + r·s)·r^m is a
+    /// polynomial in r, integrated exactly.
+    fn separating(
+        &self,
+        s: &Scope<'a>,
+        d: Ex<'a>,
+        a: Ex<'a>,
+        b: Ex<'a>,
+        n: usize,
+    ) -> StressIntegrals<'a> {
+        let (ri, re, k1, k2, k3) = (self.ri, self.re, self.k1, self.k2, self.k3);
+        let zero = s.num(0.0);
+        let one = s.num(1.0);
+        // a length far below any compression, so that max(·, ε) only guards 0/0; ε² must not
+        // underflow, or the derivative of the quotient at a parallel contact would be 0/0
+        let eps = s.num(1e-150);
+        let w = 2.0 * std::f64::consts::PI / n as f64;
+        // N(d + r·s) = c0 + c1·r + c2·r² + c3·r³
+        let c0 = d * (k1 + d * (k2 + d * k3));
+        let c1_per_s = k1 + d * (2.0 * k2 + 3.0 * d * k3);
+        let c2_per_s2 = k2 + 3.0 * d * k3;
+        let mut sums = [zero; 6];
+        for j in 0..n {
+            let th = w * j as f64;
+            let (sn, cs) = (th.sin(), th.cos());
+            let slope = a * sn + b * cs;
+            let (u, v) = (d + ri * slope, d + re * slope);
+            let t_a = ((-u).max(zero) / (v - u).max(eps)).min(one);
+            let t_b = one - ((-v).max(zero) / (u - v).max(eps)).min(one);
+            let t_b = t_b.max(t_a);
+            let (r_a, r_b) = (ri + (re - ri) * t_a, ri + (re - ri) * t_b);
+            let c = [
+                c0,
+                slope * c1_per_s,
+                slope * slope * c2_per_s2,
+                slope * slope * slope * k3,
+            ];
+            // ∫ r^p dr over [r_a, r_b] for p = 1…5
+            let mut pa = r_a;
+            let mut pb = r_b;
+            let mut moments = Vec::with_capacity(5);
+            for p in 1..=5 {
+                pa = pa * r_a;
+                pb = pb * r_b;
+                moments.push((pb - pa) / (p + 1) as f64);
+            }
+            // I1 = ∫N·r dr, I2 = ∫N·r² dr
+            let i1 = c[0] * moments[0] + c[1] * moments[1] + c[2] * moments[2] + c[3] * moments[3];
+            let i2 = c[0] * moments[1] + c[1] * moments[2] + c[2] * moments[3] + c[3] * moments[4];
+            let (wi1, wi2) = (w * i1, w * i2);
+            sums[0] = sums[0] + wi1;
+            sums[1] = sums[1] + sn * wi2;
+            sums[2] = sums[2] + cs * wi2;
+            sums[3] = sums[3] + wi2;
+            sums[4] = sums[4] + sn * wi1;
+            sums[5] = sums[5] + cs * wi1;
+        }
+        let [force, moment_theta, moment_psi, torque, n_sin, n_cos] = sums;
+        StressIntegrals {
+            force,
+            moment_theta,
+            moment_psi,
+            torque,
+            n_sin,
+            n_cos,
+        }
     }
 }
 
@@ -705,6 +851,225 @@ mod annular_contact_tests {
                 r.iter().all(|v| v.abs() <= 1e-10 * scale),
                 "reactions and the friction torque equal the quadrature of r × traction: {r:?}"
             );
+        }
+    }
+
+    /// ∫∫ f r dr dϑ with `panels` Gauss–Legendre panels (8 points each) in r and `m` trapezoid
+    /// points in ϑ: fine enough for the kink of the cut stress at the edge of the contact patch.
+    fn integrate_fine(l: &Law, panels: usize, m: usize, f: impl Fn(f64, f64) -> f64) -> (f64, f64) {
+        let gl = gauss_legendre(8);
+        let h = (l.re - l.ri) / panels as f64;
+        let (mut sum, mut abs) = (0.0, 0.0);
+        for k in 0..panels {
+            let mid = l.ri + h * (k as f64 + 0.5);
+            for &(x, w) in &gl {
+                let r = mid + h / 2.0 * x;
+                for j in 0..m {
+                    let th = 2.0 * PI * j as f64 / m as f64;
+                    let v = f(r, th) * r * w * h / 2.0 * 2.0 * PI / m as f64;
+                    sum += v;
+                    abs += v.abs();
+                }
+            }
+        }
+        (sum, abs)
+    }
+
+    fn separating(l: &Law, n_theta: f64) -> Isolated {
+        Isolated::with_text(
+            &AnnularContact,
+            &[
+                ("Ri", l.ri),
+                ("Re", l.re),
+                ("K1", l.k[0]),
+                ("K2", l.k[1]),
+                ("K3", l.k[2]),
+                ("mu", l.mu),
+                ("w_reg", 0.1),
+                ("n_theta", n_theta),
+            ],
+            &[("contact", "separating")],
+        )
+        .unwrap()
+    }
+
+    /// The six stress-integral rows of `c` at the contact state (d, a, b) with the slip
+    /// w_rel = 50 rad/s (σ = 1), against the given integrals (F_N, M_theta, M_psi, ∫N·r, ∫N·sinϑ,
+    /// ∫N·cosϑ): the residuals of rows F_N, M_theta, M_psi, T_brake, F_y, F_z.
+    fn integral_rows(c: &Isolated, l: &Law, (d, a, b): (f64, f64, f64), q: [f64; 6]) -> [f64; 6] {
+        let sigma = (50.0f64 / 0.1).tanh();
+        let vals = [
+            ("stator_x.x", d),
+            ("rotor_x.x", 0.0),
+            ("stator_theta.phi", a),
+            ("rotor_theta.phi", 0.0),
+            ("stator_psi.phi", b),
+            ("rotor_psi.phi", 0.0),
+            ("der(stator_phi.phi)", 0.0),
+            ("der(rotor_phi.phi)", 50.0),
+            ("d", d),
+            ("w_rel", 50.0),
+            ("F_N", q[0]),
+            ("M_theta", q[1]),
+            ("M_psi", q[2]),
+            ("T_brake", l.mu * q[3]),
+            ("F_y", -sigma * l.mu * q[5]),
+            ("F_z", -sigma * l.mu * q[4]),
+        ];
+        let r = c.residuals(&vals);
+        [
+            r[ROW_F_N],
+            r[ROW_M_THETA],
+            r[ROW_M_PSI],
+            r[ROW_T_BRAKE],
+            r[ROW_F_Y],
+            r[ROW_F_Z],
+        ]
+    }
+
+    fn random_law(seed: &mut u64) -> Law {
+        let ri = 0.05 + 0.15 * lcg(seed);
+        let re = ri + 0.02 + 0.2 * lcg(seed);
+        let k1 = 1e9 * (0.2 + lcg(seed));
+        Law {
+            ri,
+            re,
+            k: [k1, k1 / 1e-3 * lcg(seed), k1 / 1e-6 * lcg(seed)],
+            mu: 0.2 + lcg(seed),
+        }
+    }
+
+    #[test]
+    fn separating_law_equals_the_closed_forms_in_full_contact() {
+        // in full contact the rays' integrands are trigonometric polynomials of degree ≤ 4 in ϑ,
+        // which the trapezoid rule with ≥ 5 points integrates exactly
+        let mut seed = 11u64;
+        for _ in 0..25 {
+            let l = random_law(&mut seed);
+            let (full, cut) = (component(&l), separating(&l, 8.0));
+            let (a, b) = (
+                4e-3 * (2.0 * lcg(&mut seed) - 1.0),
+                4e-3 * (2.0 * lcg(&mut seed) - 1.0),
+            );
+            // compressed everywhere: d > Re·ρ
+            let d = l.re * (a * a + b * b).sqrt() * (1.0 + lcg(&mut seed)) + 1e-6;
+            let n = |r: f64, th: f64| l.stress(d + r * th.sin() * a + r * th.cos() * b);
+            let q = [
+                l.integrate(n),
+                l.integrate(|r, th| n(r, th) * r * th.sin()),
+                l.integrate(|r, th| n(r, th) * r * th.cos()),
+                l.integrate(|r, th| n(r, th) * r),
+                l.integrate(|r, th| n(r, th) * th.sin()),
+                l.integrate(|r, th| n(r, th) * th.cos()),
+            ];
+            let scale = q.iter().fold(0.0f64, |m, x| m.max(x.1));
+            let values = q.map(|x| x.0);
+            for c in [&full, &cut] {
+                let r = integral_rows(c, &l, (d, a, b), values);
+                assert!(
+                    r.iter().all(|v| v.abs() <= 1e-10 * scale),
+                    "in full contact both laws give the stress integrals: {r:?} (scale {scale})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn separating_law_equals_quadrature_of_the_cut_stress_in_partial_contact() {
+        let mut seed = 5u64;
+        for case in 0..8 {
+            let l = random_law(&mut seed);
+            let cut = separating(&l, 256.0);
+            let full = component(&l);
+            let (a, b) = (
+                4e-3 * (2.0 * lcg(&mut seed) - 1.0),
+                4e-3 * (2.0 * lcg(&mut seed) - 1.0),
+            );
+            // the patch edge inside the annulus: |d| < Re·ρ
+            let d = l.re * (a * a + b * b).sqrt() * (1.6 * lcg(&mut seed) - 0.8);
+            let n = |r: f64, th: f64| l.stress((d + r * th.sin() * a + r * th.cos() * b).max(0.0));
+            let fine = |f: &dyn Fn(f64, f64) -> f64| integrate_fine(&l, 64, 720, f);
+            let q = [
+                fine(&|r, th| n(r, th)),
+                fine(&|r, th| n(r, th) * r * th.sin()),
+                fine(&|r, th| n(r, th) * r * th.cos()),
+                fine(&|r, th| n(r, th) * r),
+                fine(&|r, th| n(r, th) * th.sin()),
+                fine(&|r, th| n(r, th) * th.cos()),
+            ];
+            let scale = q.iter().fold(0.0f64, |m, x| m.max(x.1));
+            let values = q.map(|x| x.0);
+            let r = integral_rows(&cut, &l, (d, a, b), values);
+            assert!(
+                r.iter().all(|v| v.abs() <= 1e-5 * scale),
+                "case {case}: the separating law integrates the cut stress: {r:?} (scale {scale})"
+            );
+            // and the test tells the laws apart: the uncut polynomial counts tensile stress
+            let r_full = integral_rows(&full, &l, (d, a, b), values);
+            let worst = |r: &[f64; 6]| r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(
+                worst(&r_full) > 10.0 * worst(&r),
+                "case {case}: permanent contact misses the cut stress by far more ({:e}) than the \
+                 separating law ({:e})",
+                worst(&r_full),
+                worst(&r)
+            );
+        }
+    }
+
+    #[test]
+    fn separated_faces_carry_nothing() {
+        let mut seed = 3u64;
+        let l = random_law(&mut seed);
+        let cut = separating(&l, 32.0);
+        // the whole annulus open: d < −Re·ρ
+        let (a, b) = (1e-3f64, -2e-3f64);
+        let d = -1.01 * l.re * (a * a + b * b).sqrt();
+        let r = integral_rows(&cut, &l, (d, a, b), [0.0; 6]);
+        assert!(
+            r.iter().all(|v| *v == 0.0),
+            "no stress without contact: {r:?}"
+        );
+    }
+
+    #[test]
+    fn separating_law_jacobian_matches_finite_differences() {
+        let c = Isolated::with_text(
+            &AnnularContact,
+            &[
+                ("Ri", 0.5),
+                ("Re", 1.2),
+                ("K1", 1.0),
+                ("K2", 0.5),
+                ("K3", 0.2),
+                ("mu", 0.4),
+                ("x_contact", 0.1),
+                ("w_reg", 2.0),
+                ("n_theta", 16.0),
+            ],
+            &[("contact", "separating")],
+        )
+        .unwrap();
+        check_jacobian(&c);
+    }
+
+    #[test]
+    fn n_theta_must_be_a_whole_number_in_range() {
+        let l = Law {
+            ri: 0.1,
+            re: 0.2,
+            k: [1e9, 0.0, 0.0],
+            mu: 0.3,
+        };
+        for bad in [4.0, 12.5, 1000.0] {
+            let e = Isolated::with_text(
+                &AnnularContact,
+                &[("Ri", l.ri), ("Re", l.re), ("K1", l.k[0]), ("n_theta", bad)],
+                &[("contact", "separating")],
+            )
+            .err()
+            .unwrap_or_else(|| panic!("n_theta = {bad} is refused"));
+            assert!(e.to_string().contains("n_theta"), "{e}");
         }
     }
 

@@ -79,7 +79,14 @@ pub fn simulate<S: DaeSystem + ?Sized>(
     validate(sys, &y0, opts)?;
     let _ftz = (std::env::var_os("KIRCHHOFF_KEEP_SUBNORMALS").is_none()).then(FlushDenormals::new);
     // a panic inside the integrator library is reported as a numerical failure, never passed on
-    let dense = opts.linear_algebra.is_dense_for(sys.size());
+    let dense = {
+        // the Newton matrix M − h·J: the Jacobian pattern and the differential diagonal
+        let mut entries = sys.jacobian_pattern();
+        entries.extend((0..sys.n_differential()).map(|i| (i, i)));
+        entries.sort_unstable();
+        entries.dedup();
+        opts.linear_algebra.is_dense_for(sys.size(), entries.len())
+    };
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         if dense {
             run::<S, NalgebraMat<f64>>(sys, y0, opts)

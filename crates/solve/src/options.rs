@@ -8,6 +8,16 @@ use std::str::FromStr;
 /// n = 44; sparse twice as fast at n = 104).
 pub const DENSE_MAX_STATES: usize = 40;
 
+/// Largest system solved with dense LU under [`LinearAlgebra::Auto`] when its Newton matrix is
+/// filled to at least [`DENSE_MIN_FILL`]: sparse LU then fills in anyway and pays for its
+/// indirection (the 153-state chevillot brake, whose modal damping couples all 76 velocities:
+/// dense 3.5 s against sparse 4.9 s over 0.15 s of its transient).
+pub const DENSE_MAX_STATES_FILLED: usize = 400;
+
+/// Fraction of nonzero entries of the Newton matrix above which [`DENSE_MAX_STATES_FILLED`]
+/// applies.
+pub const DENSE_MIN_FILL: f64 = 0.125;
+
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
@@ -62,7 +72,8 @@ impl FromStr for Method {
 /// Linear algebra used for the Newton matrix.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LinearAlgebra {
-    /// Dense for `size <= DENSE_MAX_STATES`, sparse above.
+    /// Dense for `size <= DENSE_MAX_STATES`, or up to `DENSE_MAX_STATES_FILLED` states when at
+    /// least `DENSE_MIN_FILL` of the Newton matrix is nonzero; sparse otherwise.
     #[default]
     Auto,
     /// Dense nalgebra matrices with partial-pivoting LU.
@@ -72,10 +83,15 @@ pub enum LinearAlgebra {
 }
 
 impl LinearAlgebra {
-    /// Whether a system of `n` states is solved with dense linear algebra.
-    pub fn is_dense_for(self, n: usize) -> bool {
+    /// Whether a system of `n` states whose Newton matrix has `nonzeros` structural entries is
+    /// solved with dense linear algebra.
+    pub fn is_dense_for(self, n: usize, nonzeros: usize) -> bool {
         match self {
-            LinearAlgebra::Auto => n <= DENSE_MAX_STATES,
+            LinearAlgebra::Auto => {
+                n <= DENSE_MAX_STATES
+                    || (n <= DENSE_MAX_STATES_FILLED
+                        && nonzeros as f64 >= DENSE_MIN_FILL * (n * n) as f64)
+            }
             LinearAlgebra::Dense => true,
             LinearAlgebra::Sparse => false,
         }
@@ -148,5 +164,27 @@ impl Default for SolverOptions {
             h0: None,
             record_events: true,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn auto_takes_dense_for_small_or_well_filled_newton_matrices() {
+        let auto = LinearAlgebra::Auto;
+        // small: dense whatever the pattern
+        assert!(auto.is_dense_for(40, 40));
+        // a tridiagonal 100-state chain: sparse
+        assert!(!auto.is_dense_for(100, 298));
+        // 153 states, half full (modal damping): dense
+        assert!(auto.is_dense_for(153, 153 * 153 / 2));
+        // just under 1/8 full: sparse
+        assert!(!auto.is_dense_for(200, 200 * 200 / 8 - 1));
+        // above the filled limit: sparse even when full
+        assert!(!auto.is_dense_for(401, 401 * 401));
+        assert!(LinearAlgebra::Dense.is_dense_for(10_000, 1));
+        assert!(!LinearAlgebra::Sparse.is_dense_for(2, 4));
     }
 }

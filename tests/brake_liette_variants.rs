@@ -270,3 +270,76 @@ fn the_tutorial_variant_does_what_the_guide_says() {
         "the small accumulator delays the pressure build-up a little: 90 % at {base_rise:?} s without, {rise:?} s with"
     );
 }
+
+/// The caliper applied on a standing disc has the static equilibrium the rolling model
+/// lacks (its disc decelerates, its DTV turns): found from the transient's state at 0.4 s,
+/// where the pads have closed their gaps and the seal slips, by the CLI as a user runs it.
+/// Statics by hand: the chamber at p_max = 40 bar, each pad pressed by p_max·A_piston less
+/// the seal's slip force 200 N (A_piston = π·(27 mm)²: 9160.9 − 200 = 8960.9 N), the two
+/// pads differing by the guide pins' spring force only. Its modes there are the two below
+/// 25 Hz of the thesis: a real one near 4 Hz and the ≈ 20 Hz coupled one, the latter as the
+/// rolling model has it at 0.4 s.
+#[test]
+fn the_standing_caliper_finds_its_static_equilibrium_and_two_modes_below_25_hz() {
+    let model = "models/brakes/liette_caliper_static.json";
+    let run = common::binary::kirchhoff(&["equilibrium", model, "--from-time", "0.4", "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let eq: serde_json::Value = serde_json::from_str(&run.stdout).expect("JSON");
+    let v = |n: &str| {
+        eq["values"][n]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{n} in {eq}"))
+    };
+    let a_piston = std::f64::consts::PI * 0.027f64.powi(2);
+    let clamp = 40e5 * a_piston - 200.0;
+    assert!(eq["converged"].as_bool() == Some(true));
+    assert!(
+        (v("chamber.p") - 40e5).abs() < 1e-3,
+        "no flow at equilibrium: the chamber at the master's 40 bar, {} Pa",
+        v("chamber.p")
+    );
+    assert!(
+        (v("contact_in.N") - clamp).abs() < 1e-6 * clamp,
+        "inner pad: p·A − F_slip = {clamp:.3} N, got {}",
+        v("contact_in.N")
+    );
+    let pins = 2e3 * v("caliper.x").abs();
+    assert!(
+        ((v("contact_in.N") - v("contact_out.N")).abs() - pins).abs() < 1e-6 * clamp,
+        "the pads differ by the pin spring's force {pins:.4} N: {} vs {}",
+        v("contact_in.N"),
+        v("contact_out.N")
+    );
+    let run = common::binary::kirchhoff(&["modes", model, "--from-time", "0.4", "--json"]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let ms: serde_json::Value = serde_json::from_str(&run.stdout).expect("JSON");
+    let below_25: Vec<(f64, bool)> = ms["modes"]
+        .as_array()
+        .expect("modes")
+        .iter()
+        .map(|m| {
+            let (re, im) = (m["re"].as_f64().unwrap(), m["im"].as_f64().unwrap());
+            (re.hypot(im) / (2.0 * std::f64::consts::PI), im == 0.0)
+        })
+        .filter(|(f, _)| (0.5..25.0).contains(f))
+        .collect();
+    let osc: Vec<(f64, bool)> = below_25.iter().copied().filter(|m| !m.1).collect();
+    let real: Vec<(f64, bool)> = below_25.iter().copied().filter(|m| m.1).collect();
+    assert!(
+        real.iter().any(|m| (3.0..5.0).contains(&m.0)),
+        "a real mode near 4 Hz: {below_25:?}"
+    );
+    assert_eq!(
+        osc.len(),
+        1,
+        "one oscillatory mode below 25 Hz: {below_25:?}"
+    );
+    let rolling = split(&modes_at(BASE, &[], T_SETTLED, 0.5..25.0)).0;
+    assert!(
+        rolling
+            .iter()
+            .any(|f| (f - osc[0].0).abs() < 0.15 * osc[0].0),
+        "the standing caliper's coupled mode {:.2} Hz is the rolling one's at 0.4 s ({rolling:?})",
+        osc[0].0
+    );
+}

@@ -984,6 +984,23 @@ fn cli_flag_modes_at() {
     );
 }
 
+/// `modes --from-time` together with `--at-time` (`CliError::Flag`).
+#[test]
+fn cli_flag_modes_from_time() {
+    expect(
+        &[
+            "modes",
+            "tests/fixtures/catalogue/ok.json",
+            "--at-time",
+            "0.1",
+            "--from-time",
+            "0.1",
+        ],
+        1,
+        &["--from-time", "`--at equilibrium`", "give one of the two"],
+    );
+}
+
 /// `sweep --param` without START:STOP:COUNT (`CliError::Flag`).
 #[test]
 fn cli_flag_sweep_param_syntax() {
@@ -1455,6 +1472,7 @@ const ENTRIES: &[&str] = &[
     "io_out",
     "flag_equilibrium_t",
     "flag_modes_at",
+    "flag_modes_from_time",
     "flag_sweep_param_syntax",
     "flag_sweep_param_count",
     "flag_sweep_param_unknown",

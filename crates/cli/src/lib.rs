@@ -149,6 +149,10 @@ pub enum Command {
         /// Time at which sources are evaluated.
         #[arg(long, allow_hyphen_values = true)]
         t: Option<String>,
+        /// Start Newton from the transient's state (and discrete state) at this time instead
+        /// of the start values; sources are then evaluated there unless --t is given.
+        #[arg(long, allow_hyphen_values = true)]
+        from_time: Option<String>,
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
         #[arg(long)]
@@ -163,6 +167,10 @@ pub enum Command {
         /// Take the operating point at this time of a transient instead.
         #[arg(long, allow_hyphen_values = true)]
         at_time: Option<String>,
+        /// With `--at equilibrium`: start its Newton iteration from the transient's state at
+        /// this time (as `equilibrium --from-time`).
+        #[arg(long, allow_hyphen_values = true)]
+        from_time: Option<String>,
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
         /// Only modes up to this frequency.
@@ -268,17 +276,19 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Equilibrium {
             model,
             t,
+            from_time,
             set,
             json,
-        } => linear::equilibrium_command(&model, t, &set, json),
+        } => linear::equilibrium_command(&model, t, from_time, &set, json),
         Command::Modes {
             model,
             at,
             at_time,
+            from_time,
             set,
             max_freq,
             json,
-        } => linear::modes_command(&model, at, at_time, &set, max_freq, json),
+        } => linear::modes_command(&model, at, at_time, from_time, &set, max_freq, json),
     }
 }
 

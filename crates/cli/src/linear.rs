@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use kirchhoff_analysis::{equilibrium, linearize, modes, EquilibriumOptions};
 use kirchhoff_flatten::Dae;
 
-use crate::simulate::{run_simulation, SimulateArgs};
+use crate::simulate::SimulateArgs;
 use crate::CliError;
 
 fn flag_time(flag: &str, s: &Option<String>) -> Result<f64, CliError> {
@@ -36,20 +36,63 @@ pub fn variable_values(dae: &Dae, t: f64, y: &[f64], p: &[f64]) -> Vec<(String, 
     names.into_iter().zip(out).collect()
 }
 
+/// The state and parameter vector (with its discrete part) the transient from the model's
+/// start reaches at `t`, as `kirchhoff simulate --t-end t` computes it.
+fn transient_state_at(
+    model: &Path,
+    m: &kirchhoff_netlist::Model,
+    dae: &kirchhoff_flatten::Dae,
+    t: f64,
+) -> Result<(Vec<f64>, Vec<f64>), CliError> {
+    let args = SimulateArgs {
+        model: model.to_path_buf(),
+        t_end: Some(t.to_string()),
+        output_interval: Some(t.to_string()),
+        out: None,
+        vars: Some(Vec::new()),
+        set: Vec::new(),
+        rtol: None,
+        atol: None,
+        initial: None,
+        solver: None,
+        stats: false,
+        plot: None,
+    };
+    let setup = crate::simulate::setup(m, dae, &args)?;
+    let start = crate::simulate::initial_state(m, dae, None)?;
+    let r = crate::simulate::run_simulation_from(dae, &setup, start)?;
+    Ok((r.final_state, r.final_p))
+}
+
 pub fn equilibrium_command(
     model: &Path,
     t: Option<String>,
+    from_time: Option<String>,
     set: &[String],
     json: bool,
 ) -> Result<(), CliError> {
-    let (_, mut dae) = crate::load(model)?;
+    let (m, mut dae) = crate::load(model)?;
     dae.set_params(&crate::simulate::parse_overrides_for(&dae, set)?)?;
-    let t = flag_time("--t", &t)?;
+    // Newton from the start values, or from where the transient has got to (a model whose
+    // contacts and seals must first close, as an Amesim user runs to steady state first)
+    let (t, y_start, p) = match &from_time {
+        Some(_) => {
+            let t_from = flag_time("--from-time", &from_time)?;
+            let (y, p) = transient_state_at(model, &m, &dae, t_from)?;
+            let t = if t.is_some() {
+                flag_time("--t", &t)?
+            } else {
+                t_from
+            };
+            (t, y, p)
+        }
+        None => (flag_time("--t", &t)?, dae.y0(), dae.p.clone()),
+    };
     let opts = EquilibriumOptions {
         t,
         ..Default::default()
     };
-    let eq = match equilibrium(&dae, &dae.p, &dae.y0(), &opts) {
+    let eq = match equilibrium(&dae, &p, &y_start, &opts) {
         Ok(eq) => eq,
         Err(e) => {
             if json {
@@ -75,7 +118,7 @@ pub fn equilibrium_command(
             });
         }
     };
-    let values = variable_values(&dae, t, &eq.y, &dae.p);
+    let values = variable_values(&dae, t, &eq.y, &p);
     if json {
         let mut map = serde_json::Map::new();
         for (n, v) in &values {
@@ -102,6 +145,7 @@ pub fn modes_command(
     model: &Path,
     at: Option<String>,
     at_time: Option<String>,
+    from_time: Option<String>,
     set: &[String],
     max_freq: Option<f64>,
     json: bool,
@@ -116,35 +160,36 @@ pub fn modes_command(
             });
         }
     }
+    if at_time.is_some() && from_time.is_some() {
+        return Err(CliError::Flag {
+            flag: "--from-time".into(),
+            message: "starts the equilibrium search of `--at equilibrium`; with --at-time the modes are taken at the transient's state itself, so give one of the two".into(),
+        });
+    }
     let (t, y, p, kind) = match &at_time {
         Some(_) => {
             let t = flag_time("--at-time", &at_time)?;
-            let args = SimulateArgs {
-                model: model.to_path_buf(),
-                t_end: Some(t.to_string()),
-                output_interval: Some(t.to_string()),
-                out: None,
-                vars: Some(Vec::new()),
-                set: Vec::new(),
-                rtol: None,
-                atol: None,
-                initial: None,
-                solver: None,
-                stats: false,
-                plot: None,
-            };
-            let setup = crate::simulate::setup(&m, &dae, &args)?;
-            let r = run_simulation(&dae, &setup)?;
-            (t, r.final_state, r.final_p, "time")
+            let (y, p) = transient_state_at(model, &m, &dae, t)?;
+            (t, y, p, "time")
         }
         None => {
-            let eq = equilibrium(&dae, &dae.p, &dae.y0(), &EquilibriumOptions::default()).map_err(
-                |e| CliError::Analysis {
-                    flag: "--at equilibrium".into(),
-                    source: e,
-                },
-            )?;
-            (0.0, eq.y, dae.p.clone(), "equilibrium")
+            let (t, y_start, p) = match &from_time {
+                Some(_) => {
+                    let t = flag_time("--from-time", &from_time)?;
+                    let (y, p) = transient_state_at(model, &m, &dae, t)?;
+                    (t, y, p)
+                }
+                None => (0.0, dae.y0(), dae.p.clone()),
+            };
+            let opts = EquilibriumOptions {
+                t,
+                ..Default::default()
+            };
+            let eq = equilibrium(&dae, &p, &y_start, &opts).map_err(|e| CliError::Analysis {
+                flag: "--at equilibrium".into(),
+                source: e,
+            })?;
+            (t, eq.y, p, "equilibrium")
         }
     };
     let mut regs = vec![0.0; dae.scratch_len().max(1)];

@@ -24,18 +24,8 @@ fn main() {
     for f in files {
         let (model, dae) = load(&f).expect("model loads");
         let args = SimulateArgs {
-            model: f.clone(),
-            t_end: None,
-            output_interval: None,
-            out: None,
             vars: Some(Vec::new()),
-            set: Vec::new(),
-            rtol: None,
-            atol: None,
-            initial: None,
-            solver: None,
-            stats: false,
-            plot: None,
+            ..SimulateArgs::for_model(&f)
         };
         let s = setup(&model, &dae, &args).expect("setup");
         let mut times = Vec::new();

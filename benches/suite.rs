@@ -889,18 +889,9 @@ fn child(args: &[String]) -> Value {
 
 fn sim_args(model: &Path, vars: Option<Vec<String>>, t_end: Option<String>) -> SimulateArgs {
     SimulateArgs {
-        model: model.to_path_buf(),
         t_end,
-        output_interval: None,
-        out: None,
         vars,
-        set: Vec::new(),
-        rtol: None,
-        atol: None,
-        initial: None,
-        solver: None,
-        stats: false,
-        plot: None,
+        ..SimulateArgs::for_model(model)
     }
 }
 

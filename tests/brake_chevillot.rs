@@ -10,40 +10,18 @@ mod common;
 
 use std::f64::consts::PI;
 
-use kirchhoff::analysis::{equilibrium, linearize, modes, EquilibriumOptions, Mode};
+use common::brake::{equilibrium_of, load_dae, modes_of, param, value};
+use kirchhoff::analysis::Mode;
 use kirchhoff::flatten::Dae;
 
 const MODEL: &str = "models/brakes/chevillot_70dof.json";
 
 fn path() -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(MODEL)
+    common::workspace_path(MODEL)
 }
 
 fn load(overrides: &[(&str, f64)]) -> Dae {
-    let (_, mut dae) = kirchhoff::cli::load(&path()).expect("the chevillot model loads");
-    let o: Vec<(String, f64)> = overrides.iter().map(|(n, v)| (n.to_string(), *v)).collect();
-    dae.set_params(&o).expect("the overridden parameters exist");
-    dae
-}
-
-fn param(dae: &Dae, name: &str) -> f64 {
-    dae.p[dae.params.by_name[name] as usize]
-}
-
-fn value(dae: &Dae, name: &str, y: &[f64]) -> f64 {
-    let e = dae.variables[name];
-    dae.eval_expr(&dae.pool, e, 0.0, y, &dae.p)
-}
-
-fn equilibrium_of(dae: &Dae) -> Vec<f64> {
-    equilibrium(dae, &dae.p, &dae.y0(), &EquilibriumOptions::default())
-        .expect("the brake has a static equilibrium under pressure")
-        .y
-}
-
-fn modes_of(dae: &Dae) -> Vec<Mode> {
-    let y = equilibrium_of(dae);
-    modes(&linearize(dae, 0.0, &y, &dae.p, None).expect("linearises")).expect("eigenvalues")
+    load_dae(MODEL, overrides)
 }
 
 #[test]
@@ -230,8 +208,7 @@ const SEPARATING: &str = "models/brakes/chevillot_70dof_separating.json";
 #[test]
 fn separating_contact_has_the_same_equilibrium_and_modes() {
     let full = load(&[]);
-    let (_, cut) = kirchhoff::cli::load(&common::workspace_path(SEPARATING))
-        .expect("the separating variant loads");
+    let cut = load_dae(SEPARATING, &[]);
     let (y_full, y_cut) = (equilibrium_of(&full), equilibrium_of(&cut));
     let d = |dae: &Dae, y: &[f64]| value(dae, "contact1.d", y);
     assert!(
@@ -262,7 +239,7 @@ fn separating_contact_has_the_same_equilibrium_and_modes() {
 #[test]
 fn separating_contact_saturates_the_whirl() {
     let path = common::workspace_path(SEPARATING);
-    let (model, dae) = kirchhoff::cli::load(&path).expect("loads");
+    let (model, dae) = common::brake::load_with(SEPARATING, &[]);
     let r = common::simulate_loaded(
         &path,
         &model,

@@ -398,18 +398,10 @@ fn simulate(
     vars: &[&str],
 ) -> SimulationResult {
     let args = SimulateArgs {
-        model: PULSE.into(),
         t_end: Some(t_end.to_string()),
         output_interval: Some("1e-4".into()),
-        out: None,
         vars: Some(vars.iter().map(|s| s.to_string()).collect()),
-        set: Vec::new(),
-        rtol: None,
-        atol: None,
-        initial: None,
-        solver: None,
-        stats: false,
-        plot: None,
+        ..SimulateArgs::for_model(PULSE)
     };
     let s = setup(m, dae, &args).expect("simulation setup");
     run_simulation(dae, &s).expect("simulation runs")

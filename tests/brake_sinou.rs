@@ -8,8 +8,11 @@
 //! model's values and the comparison with the paper are in
 //! docs/models/sinou_whirl.md.
 
+mod common;
+
 use std::f64::consts::PI;
 
+use common::brake::{equilibrium_of, load_dae, modes_of, param, value};
 use kirchhoff::analysis::{
     equilibrium, linearize, modes, params_with, refine_hopf, sweep_line, EquilibriumOptions, Mode,
 };
@@ -20,32 +23,7 @@ const MODEL: &str = "models/brakes/sinou_whirl.json";
 const WHIRL: std::ops::RangeInclusive<f64> = 20.0..=30.0;
 
 fn load(overrides: &[(&str, f64)]) -> Dae {
-    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(MODEL);
-    let (_, mut dae) = kirchhoff::cli::load(&path).expect("the whirl model loads");
-    let o: Vec<(String, f64)> = overrides.iter().map(|(n, v)| (n.to_string(), *v)).collect();
-    dae.set_params(&o).expect("the overridden parameters exist");
-    dae
-}
-
-fn param(dae: &Dae, name: &str) -> f64 {
-    dae.p[dae.params.by_name[name] as usize]
-}
-
-fn value(dae: &Dae, name: &str, y: &[f64]) -> f64 {
-    let e = dae.variables[name];
-    dae.eval_expr(&dae.pool, e, 0.0, y, &dae.p)
-}
-
-fn equilibrium_of(dae: &Dae) -> Vec<f64> {
-    equilibrium(dae, &dae.p, &dae.y0(), &EquilibriumOptions::default())
-        .expect("the brake has a static equilibrium under pressure")
-        .y
-}
-
-fn modes_of(dae: &Dae) -> Vec<Mode> {
-    let y = equilibrium_of(dae);
-    let lin = linearize(dae, 0.0, &y, &dae.p, None).expect("linearises");
-    modes(&lin).expect("eigenvalues")
+    load_dae(MODEL, overrides)
 }
 
 fn unstable_in(ms: &[Mode], band: std::ops::RangeInclusive<f64>) -> Vec<&Mode> {

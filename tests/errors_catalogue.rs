@@ -8,43 +8,13 @@
 
 mod common;
 
-use common::binary::{kirchhoff, Run};
+use common::binary::{expect_status, kirchhoff, Run};
 use std::process::Command;
-
-/// Run `args`; require the exit status and every fragment in the standard error.
-fn expect_status_and_message(args: &[&str], code: i32, fragments: &[&str]) -> Run {
-    let run = kirchhoff(args);
-    assert_eq!(
-        run.code, code,
-        "kirchhoff {args:?}: exit status {} (expected {code})\nstderr: {}",
-        run.code, run.stderr
-    );
-    for f in fragments {
-        assert!(
-            run.stderr.contains(f),
-            "kirchhoff {args:?}: the message does not mention `{f}`:\n{}",
-            run.stderr
-        );
-    }
-    run
-}
 
 /// Run `args`; require the exit status, every fragment in the standard error,
 /// and no result on standard output.
 fn expect(args: &[&str], code: i32, fragments: &[&str]) -> Run {
-    let run = kirchhoff(args);
-    assert_eq!(
-        run.code, code,
-        "kirchhoff {args:?}: exit status {} (expected {code})\nstderr: {}",
-        run.code, run.stderr
-    );
-    for f in fragments {
-        assert!(
-            run.stderr.contains(f),
-            "kirchhoff {args:?}: the message does not mention `{f}`:\n{}",
-            run.stderr
-        );
-    }
+    let run = expect_status(args, code, fragments);
     if code == 1 || code == 3 {
         assert!(
             run.stderr.starts_with("error: "),
@@ -932,7 +902,7 @@ fn cli_flag_out_model() {
 fn cli_flag_plot_extension() {
     // (the simulation runs and prints its CSV before the --plot name is checked:
     // see bug_plot_extension_is_checked_after_the_run)
-    expect_status_and_message(
+    expect_status(
         &[
             "simulate",
             "tests/fixtures/catalogue/ok.json",

@@ -20,20 +20,7 @@ use common::{shipped_models, simulate_loaded, workspace_path};
 /// the place it occurs; `None` when every entry agrees.
 fn check(path: &Path) -> Result<Option<String>, String> {
     let (model, dae) = kirchhoff::cli::load(path).map_err(|e| e.to_string())?;
-    let args = kirchhoff::cli::simulate::SimulateArgs {
-        model: path.to_path_buf(),
-        t_end: None,
-        output_interval: None,
-        out: None,
-        vars: None,
-        set: Vec::new(),
-        rtol: None,
-        atol: None,
-        initial: None,
-        solver: None,
-        stats: false,
-        plot: None,
-    };
+    let args = kirchhoff::cli::simulate::SimulateArgs::for_model(path);
     // a model without an experiment runs 0.1 s in the zoo
     let t_end = kirchhoff::cli::simulate::setup(&model, &dae, &args)
         .map(|s| s.t_end)

@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::binary::{kirchhoff, Run};
+use common::binary::{expect_status, kirchhoff, Run};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -63,20 +63,9 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         "{}: the output must never hold NaN or inf",
         path.display()
     );
-    let mut lines = text.lines();
-    let head: Vec<String> = lines
-        .next()
-        .expect("empty CSV")
-        .split(',')
-        .map(String::from)
-        .collect();
-    let mut cols = vec![Vec::new(); head.len()];
-    for l in lines {
-        for (j, c) in l.split(',').enumerate() {
-            cols[j].push(c.parse::<f64>().expect("a number"));
-        }
-    }
-    (head, cols)
+    let csv = common::Csv::parse(&text)
+        .unwrap_or_else(|e| panic!("{}: not a CSV of numbers: {e}", path.display()));
+    (csv.names, csv.columns)
 }
 
 /// A non-uniform grid on [0, t_end]: spacing h with a deterministic ±30 % jitter.
@@ -605,19 +594,7 @@ fn spectrum_finds_the_natural_frequency_of_mass_spring() {
 }
 
 fn fails(args: &[&str], code: i32, fragments: &[&str]) {
-    let r = kirchhoff(args);
-    assert_eq!(
-        r.code, code,
-        "kirchhoff {args:?}: exit {} (expected {code})\n{}",
-        r.code, r.stderr
-    );
-    for f in fragments {
-        assert!(
-            r.stderr.contains(f),
-            "kirchhoff {args:?}: the message should mention `{f}`:\n{}",
-            r.stderr
-        );
-    }
+    let r = expect_status(args, code, fragments);
     assert!(
         r.stdout.is_empty(),
         "nothing on stdout on error: {}",

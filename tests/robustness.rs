@@ -58,23 +58,8 @@ fn number_after(text: &str, key: &str) -> f64 {
 
 /// A CSV with a header row, as columns.
 fn columns(csv: &str) -> (Vec<String>, Vec<Vec<f64>>) {
-    let mut lines = csv.lines();
-    let header: Vec<String> = lines
-        .next()
-        .expect("empty CSV")
-        .split(',')
-        .map(String::from)
-        .collect();
-    let mut cols = vec![Vec::new(); header.len()];
-    for l in lines {
-        for (j, x) in l.split(',').enumerate() {
-            cols[j].push(
-                x.parse::<f64>()
-                    .unwrap_or_else(|_| panic!("not a number: `{x}` in `{l}`")),
-            );
-        }
-    }
-    (header, cols)
+    let csv = common::Csv::parse(csv).unwrap_or_else(|e| panic!("not a CSV of numbers: {e}"));
+    (csv.names, csv.columns)
 }
 
 fn no_non_finite(text: &str, what: &str) {

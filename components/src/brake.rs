@@ -725,8 +725,13 @@ mod annular_contact_tests {
         }
     }
 
+    /// The contact with law `l` and the default `contact = "full"`.
     fn component(l: &Law) -> Isolated {
-        Isolated::new(
+        with_law(l, "full", 32.0)
+    }
+
+    fn with_law(l: &Law, contact: &str, n_theta: f64) -> Isolated {
+        Isolated::with_text(
             &AnnularContact,
             &[
                 ("Ri", l.ri),
@@ -736,7 +741,9 @@ mod annular_contact_tests {
                 ("K3", l.k[2]),
                 ("mu", l.mu),
                 ("w_reg", 0.1),
+                ("n_theta", n_theta),
             ],
+            &[("contact", contact)],
         )
         .unwrap()
     }
@@ -876,21 +883,7 @@ mod annular_contact_tests {
     }
 
     fn separating(l: &Law, n_theta: f64) -> Isolated {
-        Isolated::with_text(
-            &AnnularContact,
-            &[
-                ("Ri", l.ri),
-                ("Re", l.re),
-                ("K1", l.k[0]),
-                ("K2", l.k[1]),
-                ("K3", l.k[2]),
-                ("mu", l.mu),
-                ("w_reg", 0.1),
-                ("n_theta", n_theta),
-            ],
-            &[("contact", "separating")],
-        )
-        .unwrap()
+        with_law(l, "separating", n_theta)
     }
 
     /// The six stress-integral rows of `c` at the contact state (d, a, b) with the slip

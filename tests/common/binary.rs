@@ -37,3 +37,22 @@ pub fn kirchhoff_in(dir: &Path, args: &[&str]) -> Run {
 pub fn kirchhoff(args: &[&str]) -> Run {
     kirchhoff_in(Path::new(env!("CARGO_MANIFEST_DIR")), args)
 }
+
+/// Run `kirchhoff args` in the repository's root; require exit status `code` and every
+/// fragment in the standard error.
+pub fn expect_status(args: &[&str], code: i32, fragments: &[&str]) -> Run {
+    let run = kirchhoff(args);
+    assert_eq!(
+        run.code, code,
+        "kirchhoff {args:?}: exit status {} (expected {code})\nstderr: {}",
+        run.code, run.stderr
+    );
+    for f in fragments {
+        assert!(
+            run.stderr.contains(f),
+            "kirchhoff {args:?}: the message does not mention `{f}`:\n{}",
+            run.stderr
+        );
+    }
+    run
+}

@@ -2,7 +2,7 @@
 //! simulate it through the library API, linearise at the state the transient
 //! reaches, and the brake-torque statistics of the liette2009 tables.
 
-use kirchhoff::analysis::{linearize, modes};
+use kirchhoff::analysis::{equilibrium, linearize, modes, EquilibriumOptions, Mode};
 use kirchhoff::cli::SimulationResult;
 use kirchhoff::flatten::Dae;
 use kirchhoff::netlist::Model;
@@ -19,6 +19,35 @@ pub fn load_with(relative: &str, overrides: &[(&str, f64)]) -> (Model, Dae) {
     dae.set_params(&o)
         .unwrap_or_else(|e| panic!("{relative}: parameters {overrides:?} exist: {e}"));
     (m, dae)
+}
+
+/// The flattened model at `relative` with `overrides` (see [`load_with`]).
+pub fn load_dae(relative: &str, overrides: &[(&str, f64)]) -> Dae {
+    load_with(relative, overrides).1
+}
+
+/// The value of parameter `name` (SI).
+pub fn param(dae: &Dae, name: &str) -> f64 {
+    dae.p[dae.params.by_name[name] as usize]
+}
+
+/// The value of variable `name` at state `y` (time 0).
+pub fn value(dae: &Dae, name: &str, y: &[f64]) -> f64 {
+    let e = dae.variables[name];
+    dae.eval_expr(&dae.pool, e, 0.0, y, &dae.p)
+}
+
+/// The static equilibrium from the start values (the brake under pressure).
+pub fn equilibrium_of(dae: &Dae) -> Vec<f64> {
+    equilibrium(dae, &dae.p, &dae.y0(), &EquilibriumOptions::default())
+        .expect("the brake has a static equilibrium under pressure")
+        .y
+}
+
+/// The modes at [`equilibrium_of`].
+pub fn modes_of(dae: &Dae) -> Vec<Mode> {
+    let y = equilibrium_of(dae);
+    modes(&linearize(dae, 0.0, &y, &dae.p, None).expect("linearises")).expect("eigenvalues")
 }
 
 /// Simulate a loaded model to `t_end` with 1 ms output, keeping `vars`.

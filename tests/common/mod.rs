@@ -324,18 +324,10 @@ pub fn simulate_loaded(
     vars: Option<&[&str]>,
 ) -> Result<SimulationResult, String> {
     let args = SimulateArgs {
-        model: path.to_path_buf(),
         t_end: t_end.map(|t| t.to_string()),
         output_interval: output_interval.map(|dt| dt.to_string()),
-        out: None,
         vars: vars.map(|v| v.iter().map(|s| s.to_string()).collect()),
-        set: Vec::new(),
-        rtol: None,
-        atol: None,
-        initial: None,
-        solver: None,
-        stats: false,
-        plot: None,
+        ..SimulateArgs::for_model(path)
     };
     let setup = setup(model, dae, &args).map_err(|e| e.to_string())?;
     // from the static equilibrium when the model asks for it, as `kirchhoff simulate` does

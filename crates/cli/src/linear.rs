@@ -45,18 +45,10 @@ fn transient_state_at(
     t: f64,
 ) -> Result<(Vec<f64>, Vec<f64>), CliError> {
     let args = SimulateArgs {
-        model: model.to_path_buf(),
         t_end: Some(t.to_string()),
         output_interval: Some(t.to_string()),
-        out: None,
         vars: Some(Vec::new()),
-        set: Vec::new(),
-        rtol: None,
-        atol: None,
-        initial: None,
-        solver: None,
-        stats: false,
-        plot: None,
+        ..SimulateArgs::for_model(model)
     };
     let setup = crate::simulate::setup(m, dae, &args)?;
     let start = crate::simulate::initial_state(m, dae, None)?;

@@ -6,6 +6,42 @@ use plotters::prelude::*;
 
 use crate::CliError;
 
+/// `render!(path, size, draw(args…))`: calls `draw(root, args…)` on an SVG or PNG drawing area
+/// of `size` pixels, chosen by `path`'s extension, and turns a drawing failure into
+/// `CliError::Io` naming the file. Returns from the enclosing function with `CliError::Flag`
+/// for any other extension.
+macro_rules! render {
+    ($path:expr, $size:expr, $draw:ident($($arg:expr),* $(,)?)) => {{
+        let path: &std::path::Path = $path;
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        let result = match ext.as_str() {
+            "svg" => $draw(
+                plotters::prelude::SVGBackend::new(path, $size).into_drawing_area(),
+                $($arg),*
+            ),
+            "png" => $draw(
+                plotters::prelude::BitMapBackend::new(path, $size).into_drawing_area(),
+                $($arg),*
+            ),
+            _ => {
+                return Err($crate::CliError::Flag {
+                    flag: "--plot".into(),
+                    message: format!("`{}` must end in .png or .svg", path.display()),
+                })
+            }
+        };
+        result.map_err(|message| $crate::CliError::Io {
+            path: path.display().to_string(),
+            message,
+        })
+    }};
+}
+pub(crate) use render;
+
 pub fn time_plot(
     path: &Path,
     title: &str,
@@ -23,39 +59,13 @@ pub fn xy_plot(
     time: &[f64],
     columns: &[(String, Vec<f64>)],
 ) -> Result<(), CliError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
     let panels = columns.len().clamp(1, 8);
     let size = (1000, 220 * panels as u32 + 40);
-    let result = match ext.as_str() {
-        "svg" => draw(
-            SVGBackend::new(path, size).into_drawing_area(),
-            title,
-            x_label,
-            time,
-            &columns[..panels.min(columns.len())],
-        ),
-        "png" => draw(
-            BitMapBackend::new(path, size).into_drawing_area(),
-            title,
-            x_label,
-            time,
-            &columns[..panels.min(columns.len())],
-        ),
-        _ => {
-            return Err(CliError::Flag {
-                flag: "--plot".into(),
-                message: format!("`{}` must end in .png or .svg", path.display()),
-            })
-        }
-    };
-    result.map_err(|message| CliError::Io {
-        path: path.display().to_string(),
-        message,
-    })
+    render!(
+        path,
+        size,
+        draw(title, x_label, time, &columns[..panels.min(columns.len())])
+    )
 }
 
 fn draw<DB: DrawingBackend>(
@@ -145,35 +155,7 @@ pub fn root_locus(
     points: &[(f64, f64, f64, f64, bool)],
 ) -> Result<(), CliError> {
     // points: (param, re, im, freq_hz, stable)
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let result = match ext.as_str() {
-        "svg" => locus(
-            SVGBackend::new(path, (1000, 900)).into_drawing_area(),
-            title,
-            param,
-            points,
-        ),
-        "png" => locus(
-            BitMapBackend::new(path, (1000, 900)).into_drawing_area(),
-            title,
-            param,
-            points,
-        ),
-        _ => {
-            return Err(CliError::Flag {
-                flag: "--plot".into(),
-                message: format!("`{}` must end in .png or .svg", path.display()),
-            })
-        }
-    };
-    result.map_err(|message| CliError::Io {
-        path: path.display().to_string(),
-        message,
-    })
+    render!(path, (1000, 900), locus(title, param, points))
 }
 
 fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -261,35 +243,7 @@ pub fn stability_map(
     names: (&str, &str),
     cells: &[(f64, f64, Option<f64>)],
 ) -> Result<(), CliError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let result = match ext.as_str() {
-        "svg" => map(
-            SVGBackend::new(path, (900, 800)).into_drawing_area(),
-            title,
-            names,
-            cells,
-        ),
-        "png" => map(
-            BitMapBackend::new(path, (900, 800)).into_drawing_area(),
-            title,
-            names,
-            cells,
-        ),
-        _ => {
-            return Err(CliError::Flag {
-                flag: "--plot".into(),
-                message: format!("`{}` must end in .png or .svg", path.display()),
-            })
-        }
-    };
-    result.map_err(|message| CliError::Io {
-        path: path.display().to_string(),
-        message,
-    })
+    render!(path, (900, 800), map(title, names, cells))
 }
 
 fn map<DB: DrawingBackend>(

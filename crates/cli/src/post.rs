@@ -34,6 +34,7 @@ use plotters::prelude::*;
 use rustfft::num_complex::Complex64;
 use rustfft::FftPlanner;
 
+use crate::plot::render;
 use crate::simulate::{parse_time_flag, refuse_overwrite};
 use crate::CliError;
 
@@ -1251,42 +1252,12 @@ fn heat_map(
     colour: Scale,
     label: &str,
 ) -> Result<(), CliError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
     let size = (1100, 650);
-    let result = match ext.as_str() {
-        "svg" => draw_heat(
-            SVGBackend::new(path, size).into_drawing_area(),
-            title,
-            tf,
-            freq_scale,
-            colour,
-            label,
-            300,
-        ),
-        "png" => draw_heat(
-            BitMapBackend::new(path, size).into_drawing_area(),
-            title,
-            tf,
-            freq_scale,
-            colour,
-            label,
-            900,
-        ),
-        _ => {
-            return Err(CliError::Flag {
-                flag: "--plot".into(),
-                message: format!("`{}` must end in .png or .svg", path.display()),
-            })
-        }
-    };
-    result.map_err(|message| CliError::Io {
-        path: path.display().to_string(),
-        message,
-    })
+    render!(
+        path,
+        size,
+        draw_heat(title, tf, freq_scale, colour, label, 300)
+    )
 }
 
 fn draw_heat<DB: DrawingBackend>(

@@ -45,6 +45,26 @@ pub struct SimulateArgs {
     pub plot: Option<PathBuf>,
 }
 
+impl SimulateArgs {
+    /// The command line `kirchhoff simulate MODEL` with no flags: everything from the model.
+    pub fn for_model(model: impl Into<PathBuf>) -> Self {
+        Self {
+            model: model.into(),
+            t_end: None,
+            output_interval: None,
+            out: None,
+            vars: None,
+            set: Vec::new(),
+            rtol: None,
+            atol: None,
+            initial: None,
+            solver: None,
+            stats: false,
+            plot: None,
+        }
+    }
+}
+
 /// Options of one simulation, after defaults from the model are applied.
 #[derive(Clone, Debug)]
 pub struct SimulationSetup {

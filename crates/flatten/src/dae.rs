@@ -660,7 +660,7 @@ impl Dae {
                 _ => None,
             })
             .map(|&i| nominal_of(self.states[i as usize].dim))
-            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
+            .reduce(f64::max)
             .unwrap_or(1.0)
     }
 
@@ -688,8 +688,8 @@ impl Dae {
                 out.push(format!("0 = {}", pr.print(r)));
             }
         }
-        for (k, &r) in self.relations.iter().enumerate() {
-            out.push(format!("event {k}: {}", pr.print(r)));
+        for k in 0..self.relations.len() {
+            out.push(format!("event {k}: {}", self.relation_text(k)));
         }
         out
     }

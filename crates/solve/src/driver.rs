@@ -79,19 +79,16 @@ pub fn simulate<S: DaeSystem + ?Sized>(
     validate(sys, &y0, opts)?;
     let _ftz = (std::env::var_os("KIRCHHOFF_KEEP_SUBNORMALS").is_none()).then(FlushDenormals::new);
     // a panic inside the integrator library is reported as a numerical failure, never passed on
-    let dense = {
-        // the Newton matrix M − h·J: the Jacobian pattern and the differential diagonal
-        let mut entries = sys.jacobian_pattern();
-        entries.extend((0..sys.n_differential()).map(|i| (i, i)));
-        entries.sort_unstable();
-        entries.dedup();
-        opts.linear_algebra.is_dense_for(sys.size(), entries.len())
-    };
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        if dense {
-            run::<S, NalgebraMat<f64>>(sys, y0, opts)
+        let pattern = sys.jacobian_pattern();
+        validate_pattern(sys.size(), &pattern)?;
+        if opts
+            .linear_algebra
+            .is_dense_for(sys.size(), newton_nonzeros(sys.n_differential(), &pattern))
+        {
+            run::<S, NalgebraMat<f64>>(sys, y0, pattern, opts)
         } else {
-            run::<S, FaerSparseMat<f64>>(sys, y0, opts)
+            run::<S, FaerSparseMat<f64>>(sys, y0, pattern, opts)
         }
     }));
     let mut solution = match outcome {
@@ -254,7 +251,25 @@ impl Grid {
     }
 }
 
-fn run<S, M>(sys: &S, mut y: Vec<f64>, opts: &SolverOptions) -> Result<Solution, SolveError>
+/// Structural nonzeros of the Newton matrix M − h·J: the Jacobian pattern and the diagonal of
+/// the `nd` differential rows.
+fn newton_nonzeros(nd: usize, pattern: &[(usize, usize)]) -> usize {
+    let mut on_diagonal = vec![false; nd];
+    for &(r, c) in pattern {
+        if r == c && r < nd {
+            on_diagonal[r] = true;
+        }
+    }
+    pattern.len() + on_diagonal.iter().filter(|&&d| !d).count()
+}
+
+/// Integrates with backend `M`; `pattern` is the system's validated Jacobian pattern.
+fn run<S, M>(
+    sys: &S,
+    mut y: Vec<f64>,
+    pattern: Vec<(usize, usize)>,
+    opts: &SolverOptions,
+) -> Result<Solution, SolveError>
 where
     S: DaeSystem + ?Sized,
     M: Backend,
@@ -264,8 +279,6 @@ where
 {
     let n = sys.size();
     let nd = sys.n_differential();
-    let pattern = sys.jacobian_pattern();
-    validate_pattern(n, &pattern)?;
     // the Newton matrix M - h J: ones on the differential diagonal plus the Jacobian pattern
     let mut adj: Vec<Vec<usize>> = (0..n)
         .map(|i| if i < nd { vec![i] } else { vec![] })

@@ -27,8 +27,9 @@ pub use freqresp::{descriptor, frequency_response, Descriptor, ResponsePoint};
 pub use linear::{dense_jacobian, ignorable_states, linearize, Linearization};
 pub use modes::{modes, Mode, ShapeEntry};
 pub use sweep::{
-    params_with, point, refine_hopf, sweep_grid, sweep_grid_until, sweep_line, sweep_line_until,
-    Hopf, SweepPoint,
+    params_with, point, point_at, refine_hopf, refine_hopf_with, sweep_grid, sweep_grid_until,
+    sweep_grid_with, sweep_line, sweep_line_until, sweep_line_with, Hopf, StartState, SweepPoint,
+    SweepStart,
 };
 
 /// Failures of the analyses, in the user's terms.

@@ -71,15 +71,69 @@ pub fn params_with(
     Ok(p)
 }
 
-/// Equilibrium (from `y_start`) and modes at one point.
+/// Equilibrium (from `y_start`) and modes at one point, sources at t = 0.
 pub fn point(
     dae: &Dae,
     p: &[f64],
     y_start: &[f64],
 ) -> Result<(Vec<f64>, Vec<Mode>), AnalysisError> {
-    let eq = equilibrium(dae, p, y_start, &EquilibriumOptions::default())?;
-    let lin = linearize(dae, 0.0, &eq.y, p, None)?;
+    point_at(dae, 0.0, p, y_start)
+}
+
+/// Equilibrium (from `y_start`) and modes at one point, sources evaluated and
+/// the system linearised at time `t`.
+pub fn point_at(
+    dae: &Dae,
+    t: f64,
+    p: &[f64],
+    y_start: &[f64],
+) -> Result<(Vec<f64>, Vec<Mode>), AnalysisError> {
+    let opts = EquilibriumOptions {
+        t,
+        ..Default::default()
+    };
+    let eq = equilibrium(dae, p, y_start, &opts)?;
+    let lin = linearize(dae, t, &eq.y, p, None)?;
     Ok((eq.y, modes(&lin)?))
+}
+
+/// From a point's parameter vector, the solver vector Newton starts from and
+/// the parameter vector to use there, discrete part (friction, seal modes)
+/// included; an error is reported as that point's failure.
+pub type StartState<'a> = dyn Fn(&[f64]) -> Result<(Vec<f64>, Vec<f64>), String> + Sync + 'a;
+
+/// Where the equilibrium search of each sweep point starts.
+#[derive(Clone, Copy)]
+pub enum SweepStart<'a> {
+    /// Sources at t = 0, Newton from the previous point's equilibrium (from
+    /// this vector at the first point, and again from it when that fails).
+    Continue(&'a [f64]),
+    /// Sources at `t`, Newton at every point from `state(p)`: e.g. the state
+    /// a transient with that point's parameters reaches at `t`, for a model
+    /// whose contacts and seals must first close (`sweep --from-time`).
+    State { t: f64, state: &'a StartState<'a> },
+}
+
+impl SweepStart<'_> {
+    /// Equilibrium and modes at parameters `p`; `prev` is the previous
+    /// point's equilibrium (used by `Continue` only).
+    fn solve(&self, dae: &Dae, p: &[f64], prev: &[f64]) -> Result<(Vec<f64>, Vec<Mode>), String> {
+        match *self {
+            SweepStart::Continue(y0) => point(dae, p, prev)
+                .or_else(|_| point(dae, p, y0))
+                .map_err(|e| e.to_string()),
+            SweepStart::State { t, state } => {
+                let (y_start, p_start) = state(p)?;
+                point_at(dae, t, &p_start, &y_start).map_err(|e| e.to_string())
+            }
+        }
+    }
+    fn first(&self, dae: &Dae) -> Vec<f64> {
+        match *self {
+            SweepStart::Continue(y0) => y0.to_vec(),
+            SweepStart::State { .. } => dae.y0(),
+        }
+    }
 }
 
 fn shape_vector(m: &Mode) -> Vec<(f64, f64)> {
@@ -166,8 +220,21 @@ pub fn sweep_line_until(
     y0: &[f64],
     stop: &AtomicBool,
 ) -> Vec<Result<SweepPoint, String>> {
+    sweep_line_with(dae, names, fixed, values, SweepStart::Continue(y0), stop)
+}
+
+/// [`sweep_line_until`] with each point's equilibrium search started as
+/// `start` says.
+pub fn sweep_line_with(
+    dae: &Dae,
+    names: &[String],
+    fixed: &[f64],
+    values: &[f64],
+    start: SweepStart,
+    stop: &AtomicBool,
+) -> Vec<Result<SweepPoint, String>> {
     let mut out: Vec<Result<SweepPoint, String>> = Vec::with_capacity(values.len());
-    let mut y = y0.to_vec();
+    let mut y = start.first(dae);
     let mut last: Option<SweepPoint> = None;
     for &v in values {
         if stop.load(Ordering::Relaxed) {
@@ -182,7 +249,7 @@ pub fn sweep_line_until(
                 continue;
             }
         };
-        match point(dae, &p, &y).or_else(|_| point(dae, &p, y0)) {
+        match start.solve(dae, &p, &y) {
             Ok((y_eq, ms)) => {
                 y = y_eq;
                 let shapes = ms.iter().map(shape_vector).collect();
@@ -197,7 +264,7 @@ pub fn sweep_line_until(
                 out.push(Ok(sp.without_shapes()));
                 last = Some(sp);
             }
-            Err(e) => out.push(Err(e.to_string())),
+            Err(e) => out.push(Err(e)),
         }
     }
     out
@@ -235,10 +302,32 @@ pub fn sweep_grid_until(
     progress: &(dyn Fn() + Sync),
     stop: &AtomicBool,
 ) -> Vec<Vec<Result<SweepPoint, String>>> {
+    sweep_grid_with(
+        dae,
+        names,
+        first,
+        second,
+        SweepStart::Continue(y0),
+        progress,
+        stop,
+    )
+}
+
+/// [`sweep_grid_until`] with each point's equilibrium search started as
+/// `start` says.
+pub fn sweep_grid_with(
+    dae: &Dae,
+    names: &[String],
+    first: &[f64],
+    second: &[f64],
+    start: SweepStart,
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+) -> Vec<Vec<Result<SweepPoint, String>>> {
     second
         .par_iter()
         .map(|&v2| {
-            let line = sweep_line_until(dae, names, &[v2], first, y0, stop);
+            let line = sweep_line_with(dae, names, &[v2], first, start, stop);
             progress();
             line
         })
@@ -255,9 +344,13 @@ pub struct Hopf {
 }
 
 /// Whether any mode is unstable at a parameter value, and the frequency of the least stable mode.
-fn unstable_at(dae: &Dae, name: &str, v: f64, y0: &[f64]) -> Option<(bool, f64)> {
+fn unstable_at(dae: &Dae, name: &str, v: f64, start: SweepStart) -> Option<(bool, f64)> {
     let p = params_with(dae, &[name.to_string()], &[v]).ok()?;
-    let (_, ms) = point(dae, &p, y0).ok()?;
+    let y0 = start.first(dae);
+    let (_, ms) = match start {
+        SweepStart::Continue(_) => point(dae, &p, &y0).ok()?,
+        SweepStart::State { .. } => start.solve(dae, &p, &y0).ok()?,
+    };
     let worst = ms.iter().max_by(|a, b| a.re.total_cmp(&b.re))?;
     Some((ms.iter().any(|m| !m.stable), worst.freq_hz))
 }
@@ -268,6 +361,18 @@ pub fn refine_hopf(
     name: &str,
     points: &[Result<SweepPoint, String>],
     y0: &[f64],
+    tol: f64,
+) -> Vec<Hopf> {
+    refine_hopf_with(dae, name, points, SweepStart::Continue(y0), tol)
+}
+
+/// [`refine_hopf`] with each bisection point's equilibrium search started as
+/// `start` says (the sweep's own start).
+pub fn refine_hopf_with(
+    dae: &Dae,
+    name: &str,
+    points: &[Result<SweepPoint, String>],
+    start: SweepStart,
     tol: f64,
 ) -> Vec<Hopf> {
     let ok: Vec<(f64, bool)> = points
@@ -286,14 +391,14 @@ pub fn refine_hopf(
         let (mut lo, mut hi) = (a, b);
         while (hi - lo).abs() > eps {
             let mid = 0.5 * (lo + hi);
-            match unstable_at(dae, name, mid, y0) {
+            match unstable_at(dae, name, mid, start) {
                 Some((u, _)) if u == sa => lo = mid,
                 Some(_) => hi = mid,
                 None => break,
             }
         }
         let value = 0.5 * (lo + hi);
-        let freq_hz = unstable_at(dae, name, value, y0)
+        let freq_hz = unstable_at(dae, name, value, start)
             .map(|x| x.1)
             .unwrap_or(f64::NAN);
         out.push(Hopf {

@@ -315,11 +315,19 @@ pub struct SweepArgs {
     /// Root locus (one parameter) or stability map (two), .png or .svg.
     #[arg(long)]
     pub plot: Option<std::path::PathBuf>,
+    /// Start each point's equilibrium search from the state its transient reaches at this time
+    /// (as `modes --from-time`); sources are evaluated there.
+    #[arg(long, allow_hyphen_values = true)]
+    pub from_time: Option<String>,
+    /// Count a real eigenvalue −σ at σ/2π (the |λ|/2π of the oscillatory modes; AMESim's and
+    /// MATLAB's `damp` convention) for --max-freq and the plots, not at 0 Hz; the CSV is unchanged.
+    #[arg(long)]
+    pub natural_freq: bool,
 }
 
 pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
     use std::fmt::Write as _;
-    let (_, mut dae) = crate::load(&args.model)?;
+    let (m, mut dae) = crate::load(&args.model)?;
     dae.set_params(&crate::simulate::parse_overrides_for(&dae, &args.set)?)?;
     if args.params.len() > 2 {
         return Err(CliError::Flag {
@@ -355,15 +363,48 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
             });
         }
     }
+    let t_from = match &args.from_time {
+        Some(_) => Some(flag_time("--from-time", &args.from_time)?),
+        None => None,
+    };
+    // with --from-time every point runs its own transient (its parameters change where the
+    // contacts close and the seals slip) and starts Newton from where that transient got to.
+    // The transient reads the parameters from its Dae, so each worker takes one from a pool
+    // (flattened again only when the pool is empty: once per thread)
+    let spare: std::sync::Mutex<Vec<Dae>> = std::sync::Mutex::new(Vec::new());
+    let transient = |p: &[f64]| -> Result<(Vec<f64>, Vec<f64>), String> {
+        let t = t_from.unwrap_or(0.0);
+        let taken = spare.lock().ok().and_then(|mut v| v.pop());
+        let mut at_point = match taken {
+            Some(d) => d,
+            None => crate::load(&args.model)
+                .map(|(_, d)| d)
+                .map_err(|e| e.to_string())?,
+        };
+        at_point.p = p.to_vec();
+        let r = transient_state_at(&args.model, &m, &at_point, t)
+            .map_err(|e| format!("the transient to --from-time {t}: {e}"));
+        if let Ok(mut v) = spare.lock() {
+            v.push(at_point);
+        }
+        r
+    };
     let stop = interrupt_flag();
     let y0 = dae.y0();
+    let start = match t_from {
+        Some(t) => kirchhoff_analysis::SweepStart::State {
+            t,
+            state: &transient,
+        },
+        None => kirchhoff_analysis::SweepStart::Continue(&y0),
+    };
     let lines: Vec<Vec<Result<kirchhoff_analysis::SweepPoint, String>>> = if ranges.len() == 1 {
-        vec![kirchhoff_analysis::sweep_line_until(
+        vec![kirchhoff_analysis::sweep_line_with(
             &dae,
             &names,
             &[],
             &ranges[0].1,
-            &y0,
+            start,
             stop,
         )]
     } else {
@@ -375,12 +416,12 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         let tick = || bar.inc(1);
-        let grid = kirchhoff_analysis::sweep_grid_until(
+        let grid = kirchhoff_analysis::sweep_grid_with(
             &dae,
             &names,
             &ranges[0].1,
             &ranges[1].1,
-            &y0,
+            start,
             &tick,
             stop,
         );
@@ -388,6 +429,14 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
         grid
     };
     let interrupted = stop.load(Ordering::Relaxed);
+    // the frequency --max-freq and the plots go by (freq_hz is |λ|/2π, 0 for a real λ)
+    let freq_of = |m: &kirchhoff_analysis::Mode| {
+        if args.natural_freq {
+            m.re.hypot(m.im) / (2.0 * std::f64::consts::PI)
+        } else {
+            m.freq_hz
+        }
+    };
     let mut csv = String::new();
     let _ = writeln!(
         csv,
@@ -401,7 +450,7 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                 Ok(pt) => {
                     let vals: Vec<String> = pt.values.iter().map(|v| format!("{v:e}")).collect();
                     for m in &pt.modes {
-                        if args.max_freq.is_some_and(|f| m.freq_hz > f) {
+                        if args.max_freq.is_some_and(|f| freq_of(m) > f) {
                             continue;
                         }
                         let _ = writeln!(
@@ -461,11 +510,16 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                 .flat_map(|p| {
                     p.modes
                         .iter()
-                        .map(move |m| (p.values[0], m.re, m.im, m.freq_hz, m.stable))
+                        .map(move |m| (p.values[0], m.re, m.im, freq_of(m), m.stable))
                 })
                 .filter(|x| args.max_freq.is_none_or(|f| x.3 <= f))
                 .collect();
-            crate::plot::root_locus(plot, &title, &names[0], &pts)?;
+            let freq_label = if args.natural_freq {
+                "|λ|/2π [Hz] (real λ included)"
+            } else {
+                "frequency [Hz]"
+            };
+            crate::plot::root_locus(plot, &title, &names[0], freq_label, &pts)?;
         } else {
             let cells: Vec<(f64, f64, Option<f64>)> = lines
                 .iter()
@@ -477,7 +531,7 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                         .iter()
                         .filter(|m| !m.stable)
                         .max_by(|a, b| a.re.total_cmp(&b.re))
-                        .map(|m| m.freq_hz);
+                        .map(freq_of);
                     (p.values[0], p.values[1], worst)
                 })
                 .collect();
@@ -497,7 +551,7 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                 message: "needs exactly one swept parameter".into(),
             });
         }
-        let hopf = kirchhoff_analysis::refine_hopf(&dae, &names[0], &lines[0], &y0, 1e-6);
+        let hopf = kirchhoff_analysis::refine_hopf_with(&dae, &names[0], &lines[0], start, 1e-6);
         let list: Vec<serde_json::Value> = hopf
             .iter()
             .map(|h| {

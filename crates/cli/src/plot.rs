@@ -147,15 +147,17 @@ pub fn register_font() -> Result<(), CliError> {
 
 /// Root locus of a one-parameter sweep: eigenvalues in the complex plane
 /// (colour from the first to the last parameter value), and frequency
-/// against the parameter (unstable points red).
+/// against the parameter (unstable points red); `freq_label` names the
+/// frequency the points carry.
 pub fn root_locus(
     path: &Path,
     title: &str,
     param: &str,
+    freq_label: &str,
     points: &[(f64, f64, f64, f64, bool)],
 ) -> Result<(), CliError> {
     // points: (param, re, im, freq_hz, stable)
-    render!(path, (1000, 900), locus(title, param, points))
+    render!(path, (1000, 900), locus(title, param, freq_label, points))
 }
 
 fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -173,6 +175,7 @@ fn locus<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     param: &str,
+    freq_label: &str,
     pts: &[(f64, f64, f64, f64, bool)],
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
@@ -220,16 +223,22 @@ fn locus<DB: DrawingBackend>(
         .map_err(err)?;
     c2.configure_mesh()
         .x_desc(param)
-        .y_desc("frequency [Hz]")
+        .y_desc(freq_label)
         .draw()
         .map_err(err)?;
-    c2.draw_series(pts.iter().map(|p| {
-        Circle::new(
-            (p.0, p.3),
-            2,
-            if p.4 { BLUE.filled() } else { RED.filled() },
-        )
-    }))
+    // unstable points last: a coalesced pair has both partners at one frequency, and the
+    // stable one must not hide the unstable one
+    c2.draw_series(
+        pts.iter()
+            .filter(|p| p.4)
+            .map(|p| Circle::new((p.0, p.3), 2, BLUE.filled())),
+    )
+    .map_err(err)?;
+    c2.draw_series(
+        pts.iter()
+            .filter(|p| !p.4)
+            .map(|p| Circle::new((p.0, p.3), 2, RED.filled())),
+    )
     .map_err(err)?;
     root.present().map_err(err)?;
     Ok(())
@@ -262,7 +271,11 @@ fn map<DB: DrawingBackend>(
         .x_label_area_size(40)
         .y_label_area_size(80)
         .caption(
-            format!("{title}: unstable region coloured by frequency ({f0:.1}–{f1:.1} Hz)"),
+            if cells.iter().any(|c| c.2.is_some()) {
+                format!("{title}: unstable region coloured by frequency ({f0:.1}–{f1:.1} Hz)")
+            } else {
+                format!("{title}: stable at every point")
+            },
             ("sans-serif", 16),
         )
         .build_cartesian_2d(x0..x1, y0..y1)

@@ -346,10 +346,10 @@ enum InstrShape {
 
 /// Instruction counts of the residual and Jacobian tapes, recompiled here
 /// from the Dae's public expressions (the Dae's own tapes are private; the
-/// compilation is deterministic, and the larger count is checked against
-/// `Dae::scratch_len`), and the time Cranelift takes to compile each to
-/// native code (ms; `None` when the tapes stay interpreted).
-fn tape_sizes(dae: &Dae) -> ((usize, usize), Option<(f64, f64)>) {
+/// compilation is deterministic, and the larger register buffer is checked
+/// against `Dae::scratch_len`), and the time Cranelift takes to compile each
+/// to native code (ms; `None` when the tapes stay interpreted).
+fn tape_sizes(dae: &Dae) -> ((usize, usize), usize, Option<(f64, f64)>) {
     let mut index_of: HashMap<u32, u32> = HashMap::new();
     for (i, s) in dae.states.iter().enumerate() {
         match dae.pool.node(dae.variables[&s.name]) {
@@ -376,7 +376,11 @@ fn tape_sizes(dae: &Dae) -> ((usize, usize), Option<(f64, f64)>) {
             .then(|| start.elapsed().as_secs_f64() * 1e3)
     };
     let native = compile_ms(&rhs).zip(compile_ms(&jac));
-    ((rhs.n_registers(), jac.n_registers()), native)
+    (
+        (rhs.n_instructions(), jac.n_instructions()),
+        rhs.n_registers().max(jac.n_registers()),
+        native,
+    )
 }
 
 /// Instruction mix of a tape compiled from `roots` (one instruction per
@@ -607,9 +611,9 @@ fn bench(n: usize, transient: bool, quick: bool) -> Row {
         samples,
     );
 
-    let (tape_instrs, compile_ms) = tape_sizes(&dae);
+    let (tape_instrs, buffer, compile_ms) = tape_sizes(&dae);
     assert_eq!(
-        tape_instrs.0.max(tape_instrs.1),
+        buffer,
         dae.scratch_len(),
         "recompiled tapes differ from the Dae's"
     );

@@ -21,7 +21,7 @@
 //! Bounds are checked once per call by the caller ([`Native::fits`]), not per load.
 
 use cranelift_codegen::ir::condcodes::FloatCC;
-use cranelift_codegen::ir::{types, AbiParam, InstBuilder, MemFlags, Signature, Value};
+use cranelift_codegen::ir::{types, AbiParam, BlockArg, InstBuilder, MemFlags, Signature, Value};
 use cranelift_codegen::settings::{self, Configurable};
 use cranelift_codegen::Context;
 use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
@@ -149,11 +149,314 @@ fn chunk_len() -> usize {
     CHUNK
 }
 
+/// A piece of the main part as it is compiled: instructions `start..end`
+/// one after the other, or `count` repetitions of the `len` instructions
+/// from `start` as one loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Segment {
+    Straight {
+        start: usize,
+        end: usize,
+    },
+    Loop {
+        start: usize,
+        len: usize,
+        count: usize,
+    },
+}
+
+impl Segment {
+    fn start(self) -> usize {
+        match self {
+            Segment::Straight { start, .. } | Segment::Loop { start, .. } => start,
+        }
+    }
+    fn end(self) -> usize {
+        match self {
+            Segment::Straight { end, .. } => end,
+            Segment::Loop { start, len, count } => start + len * count,
+        }
+    }
+}
+
+/// Longest loop body the loop finder tries, in instructions.
+const MAX_BODY: usize = 512;
+/// Fewest repetitions worth a loop.
+const MIN_COUNT: usize = 3;
+/// Fewest instructions (body × repetitions) worth a loop. Straight code of
+/// that size still fits the instruction cache, so below it a loop's counter,
+/// pointer updates and branch cost more than the smaller code saves
+/// (benches/chain.rs, docs/performance.md).
+const MIN_ROLLED: usize = 256;
+
+#[cfg(test)]
+static TEST_MIN_ROLLED: std::sync::atomic::AtomicUsize =
+    std::sync::atomic::AtomicUsize::new(MIN_ROLLED);
+
+fn min_rolled() -> usize {
+    #[cfg(test)]
+    return TEST_MIN_ROLLED.load(std::sync::atomic::Ordering::Relaxed);
+    #[cfg(not(test))]
+    MIN_ROLLED
+}
+
+/// Where an operand's value comes from, as the loop finder compares
+/// repetitions: a leaf loaded where it is used, a value the main part
+/// computes (its position), or a prelude result in `regs`.
+#[derive(Clone, Copy, PartialEq)]
+enum Src {
+    Y(u32),
+    P(u32),
+    Const(u64),
+    T,
+    Main(usize),
+    Regs(u32),
+}
+
+/// The main part as the loop finder and the loop emitter read it.
+struct Layout<'a> {
+    main: &'a [(u32, Instr)],
+    inline: &'a [Option<Instr>],
+    /// Position in `main` of each register it computes (`usize::MAX` otherwise).
+    pos_of: &'a [usize],
+    /// Where in `regs` each prelude result the main part reads is.
+    home: &'a [u32],
+    out_of: &'a [Vec<usize>],
+}
+
+impl Layout<'_> {
+    fn src(&self, o: u32) -> Src {
+        match self.inline[o as usize] {
+            Some(Instr::Y(k)) => Src::Y(k),
+            Some(Instr::P(k)) => Src::P(k),
+            Some(Instr::Const(c)) => Src::Const(c.to_bits()),
+            Some(_) => Src::T,
+            None if self.pos_of[o as usize] != usize::MAX => Src::Main(self.pos_of[o as usize]),
+            None => Src::Regs(self.home[o as usize]),
+        }
+    }
+
+    /// The operation and the kinds of its operands, which every repetition
+    /// of an instruction shares (a quick filter before [`Layout::repeats`]).
+    fn shape(&self, i: usize) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        let ins = self.main[i].1;
+        std::mem::discriminant(&ins).hash(&mut h);
+        match ins {
+            Instr::Un(op, _) => op.hash(&mut h),
+            Instr::Bin(op, _, _) => op.hash(&mut h),
+            Instr::Rel(op, _, _, ev) => (op, ev.is_some()).hash(&mut h),
+            _ => {}
+        }
+        for o in ins.operands().into_iter().flatten() {
+            let kind: u8 = match self.src(o) {
+                Src::Y(_) => 0,
+                Src::P(_) => 1,
+                Src::Const(_) => 2,
+                Src::T => 3,
+                Src::Main(_) => 4,
+                Src::Regs(_) => 5,
+            };
+            kind.hash(&mut h);
+        }
+        h.finish()
+    }
+
+    /// Whether instruction `i + len` does what instruction `i` does, one
+    /// repetition later. Pushes onto `steps` what has to stay the same from
+    /// each repetition to the next: the index steps of its loads and stores,
+    /// and how a computed operand is reached (from the same repetition or
+    /// the one before, at a fixed distance, or one value computed before the
+    /// loop). Events are never rolled (their frozen-mode branch stays straight).
+    fn repeats(&self, i: usize, len: usize, steps: &mut Vec<i64>) -> bool {
+        let (r0, a) = self.main[i];
+        let (r1, b) = self.main[i + len];
+        let operand = |x: u32, y: u32, steps: &mut Vec<i64>| -> bool {
+            let step = |tag: i64, k0: u32, k1: u32, steps: &mut Vec<i64>| {
+                steps.extend([tag, k1 as i64 - k0 as i64]);
+                true
+            };
+            match (self.src(x), self.src(y)) {
+                (Src::Y(k0), Src::Y(k1)) => step(1, k0, k1, steps),
+                (Src::P(k0), Src::P(k1)) => step(2, k0, k1, steps),
+                (Src::Regs(k0), Src::Regs(k1)) => step(3, k0, k1, steps),
+                (Src::Const(c0), Src::Const(c1)) => c0 == c1,
+                (Src::T, Src::T) => true,
+                (Src::Main(p0), Src::Main(p1)) => {
+                    if i - p0 == i + len - p1 && i - p0 <= len {
+                        steps.extend([4, (i - p0) as i64]);
+                        true
+                    } else if p0 == p1 {
+                        steps.extend([5, p0 as i64]);
+                        true
+                    } else {
+                        false
+                    }
+                }
+                _ => false,
+            }
+        };
+        let same = match (a, b) {
+            // leaves are emitted at their uses
+            (Instr::Y(_), Instr::Y(_))
+            | (Instr::P(_), Instr::P(_))
+            | (Instr::Const(_), Instr::Const(_))
+            | (Instr::T, Instr::T) => return true,
+            (Instr::Un(o, x), Instr::Un(q, y)) => o == q && operand(x, y, steps),
+            (Instr::Bin(o, x, z), Instr::Bin(q, y, w)) => {
+                o == q && operand(x, y, steps) && operand(z, w, steps)
+            }
+            (Instr::Rel(o, x, z, None), Instr::Rel(q, y, w, None)) => {
+                o == q && operand(x, y, steps) && operand(z, w, steps)
+            }
+            (Instr::If(c, x, z), Instr::If(d, y, w)) => {
+                operand(c, d, steps) && operand(x, y, steps) && operand(z, w, steps)
+            }
+            _ => false,
+        };
+        let (o0, o1) = (&self.out_of[r0 as usize], &self.out_of[r1 as usize]);
+        if !same || o0.len() != o1.len() {
+            return false;
+        }
+        steps.push(r1 as i64 - r0 as i64);
+        steps.extend(o0.iter().zip(o1).map(|(a, b)| *b as i64 - *a as i64));
+        true
+    }
+
+    /// Whether every value the repetitions share, computed in the main
+    /// part, is computed before the loop.
+    fn closed(&self, s: usize, len: usize) -> bool {
+        (s..s + len).all(|i| {
+            let (a, b) = (self.main[i].1, self.main[i + len].1);
+            a.operands()
+                .into_iter()
+                .zip(b.operands())
+                .all(|pair| match pair {
+                    (Some(x), Some(y)) => match (self.src(x), self.src(y)) {
+                        (Src::Main(p0), Src::Main(p1)) if p0 == p1 => p0 < s,
+                        _ => true,
+                    },
+                    _ => true,
+                })
+        })
+    }
+
+    /// Cut the main part into straight pieces and loops: from each position,
+    /// the body length (up to [`MAX_BODY`]) whose repetitions cover the most
+    /// instructions, if they are enough to be worth a loop.
+    fn find_loops(&self, min_rolled: usize) -> Vec<Segment> {
+        let n = self.main.len();
+        let shape: Vec<u64> = (0..n).map(|i| self.shape(i)).collect();
+        let mut segs = Vec::new();
+        let (mut s, mut straight_from) = (0, 0);
+        // the steps of each pair (k, k + len) of the current trial, and where each starts
+        let (mut steps, mut at): (Vec<i64>, Vec<usize>) = (Vec::new(), Vec::new());
+        while s < n {
+            let mut best: Option<(usize, usize)> = None;
+            for len in 1..=MAX_BODY.min((n - s) / MIN_COUNT) {
+                if shape[s] != shape[s + len] {
+                    continue;
+                }
+                steps.clear();
+                at.clear();
+                let mut k = 0;
+                while s + k + len < n && shape[s + k] == shape[s + k + len] {
+                    let from = steps.len();
+                    at.push(from);
+                    let ok = self.repeats(s + k, len, &mut steps)
+                        && (k < len || steps[at[k - len]..at[k - len + 1]] == steps[from..]);
+                    if !ok {
+                        break;
+                    }
+                    k += 1;
+                }
+                let count = k / len + 1;
+                if count >= MIN_COUNT
+                    && len * count >= min_rolled
+                    && best.is_none_or(|(l, c)| len * count > l * c)
+                    && self.closed(s, len)
+                {
+                    best = Some((len, count));
+                }
+            }
+            match best {
+                Some((len, count)) => {
+                    if straight_from < s {
+                        segs.push(Segment::Straight {
+                            start: straight_from,
+                            end: s,
+                        });
+                    }
+                    segs.push(Segment::Loop {
+                        start: s,
+                        len,
+                        count,
+                    });
+                    s += len * count;
+                    straight_from = s;
+                }
+                None => s += 1,
+            }
+        }
+        if straight_from < n {
+            segs.push(Segment::Straight {
+                start: straight_from,
+                end: n,
+            });
+        }
+        segs
+    }
+}
+
+/// Group segments into functions of at most `chunk` compiled instructions
+/// (a loop counts its body once and is never cut).
+fn into_chunks(segs: &[Segment], chunk: usize) -> Vec<Vec<Segment>> {
+    let mut chunks: Vec<Vec<Segment>> = vec![Vec::new()];
+    let mut room = chunk;
+    for &seg in segs {
+        match seg {
+            Segment::Loop { len, .. } => {
+                if len > room && !chunks.last().is_some_and(|c| c.is_empty()) {
+                    chunks.push(Vec::new());
+                    room = chunk;
+                }
+                chunks.last_mut().expect("one chunk at least").push(seg);
+                room = room.saturating_sub(len);
+            }
+            Segment::Straight { start, end } => {
+                let mut a = start;
+                while a < end {
+                    if room == 0 {
+                        chunks.push(Vec::new());
+                        room = chunk;
+                    }
+                    let b = end.min(a + room);
+                    chunks
+                        .last_mut()
+                        .expect("one chunk at least")
+                        .push(Segment::Straight { start: a, end: b });
+                    room -= b - a;
+                    a = b;
+                }
+            }
+        }
+    }
+    chunks
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Loops made by the last compile on this thread (tests check loops form).
+    static LOOPS_MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
 /// Compile a tape's prelude and main part.
 pub(crate) fn compile(
     pre: &[(u32, Instr)],
     main: &[(u32, Instr)],
     n_regs: usize,
+    pre_out: &[u32],
     outputs: &[u32],
 ) -> Result<Native, JitError> {
     let chunk = chunk_len();
@@ -177,53 +480,127 @@ pub(crate) fn compile(
     // register allocator to spill (keeping each leaf in a register from its
     // first to its last use doubled the stores at N = 1000)
     let mut inline: Vec<Option<Instr>> = vec![None; n_regs];
+    let mut need = Needs::default();
     for &(r, ins) in pre.iter().chain(main) {
-        if matches!(ins, Instr::P(_) | Instr::Const(_) | Instr::Y(_) | Instr::T) {
+        match ins {
+            Instr::Y(k) => need.y = need.y.max(k as usize + 1),
+            Instr::P(k) => need.p = need.p.max(k as usize + 1),
+            _ => {}
+        }
+        if ins.is_leaf() {
             inline[r as usize] = Some(ins);
         }
     }
-    // registers another chunk reads are stored to `regs`: main-part values a
-    // later main chunk reads, prelude values the main part or a later prelude
-    // chunk reads
-    let mut chunk_of: Vec<u32> = vec![u32::MAX; n_regs];
+    let mut pos_of: Vec<usize> = vec![usize::MAX; n_regs];
     for (i, &(r, _)) in main.iter().enumerate() {
-        chunk_of[r as usize] = (i / chunk) as u32;
+        pos_of[r as usize] = i;
     }
-    let mut pre_chunk: Vec<u32> = vec![u32::MAX; n_regs];
-    for (i, &(r, _)) in pre.iter().enumerate() {
-        pre_chunk[r as usize] = (i / chunk) as u32;
-    }
-    let mut spill = vec![false; n_regs];
-    for (i, &(_, ins)) in main.iter().enumerate() {
-        let c = (i / chunk) as u32;
-        for o in operands(ins).into_iter().flatten() {
-            let oc = chunk_of[o as usize];
-            if oc == u32::MAX || oc < c {
-                spill[o as usize] = true;
-            }
-        }
-    }
-    for (i, &(_, ins)) in pre.iter().enumerate() {
-        for o in operands(ins).into_iter().flatten() {
-            if (pre_chunk[o as usize] as usize) < i / chunk {
-                spill[o as usize] = true;
-            }
-        }
-    }
-    // each output is stored as soon as its main chunk computes it (keeping it
+    // each output is stored as soon as the main part computes it (keeping it
     // in a register to the end of the chunk made the register allocator
     // spill), or at the end of the last chunk when it is a leaf or the
     // prelude computes it
     let mut out_of: Vec<Vec<usize>> = vec![Vec::new(); n_regs];
     let mut late: Vec<(usize, u32)> = Vec::new();
     for (i, &r) in outputs.iter().enumerate() {
-        if chunk_of[r as usize] != u32::MAX && inline[r as usize].is_none() {
+        if pos_of[r as usize] != usize::MAX && inline[r as usize].is_none() {
             out_of[r as usize].push(i);
         } else {
-            if inline[r as usize].is_none() {
-                spill[r as usize] = true;
-            }
             late.push((i, r));
+        }
+    }
+    // where values live in `regs`: the prelude results the main part reads
+    // side by side after the registers (the interpreter's prelude stores them
+    // there too), values passed between functions after those, other prelude
+    // values a later prelude function reads at their own register
+    let mut home: Vec<u32> = (0..n_regs as u32).collect();
+    for (i, &r) in pre_out.iter().enumerate() {
+        home[r as usize] = (n_regs + i) as u32;
+    }
+    let pre_home = home.clone();
+    let layout = Layout {
+        main,
+        inline: &inline,
+        pos_of: &pos_of,
+        home: &pre_home,
+        out_of: &out_of,
+    };
+    // repeated patterns (a line's segments, a chain's links) become loops,
+    // so that the code of a large model stays in the instruction cache
+    let segs = if main.is_empty() {
+        Vec::new()
+    } else {
+        layout.find_loops(min_rolled())
+    };
+    #[cfg(test)]
+    LOOPS_MADE.with(|c| {
+        c.set(
+            segs.iter()
+                .filter(|s| matches!(s, Segment::Loop { .. }))
+                .count(),
+        )
+    });
+    let main_chunks = into_chunks(&segs, chunk);
+    let pre_chunks: Vec<Vec<Segment>> = if pre.is_empty() {
+        vec![Vec::new()]
+    } else {
+        (0..pre.len())
+            .step_by(chunk)
+            .map(|a| {
+                vec![Segment::Straight {
+                    start: a,
+                    end: pre.len().min(a + chunk),
+                }]
+            })
+            .collect()
+    };
+    // registers another chunk reads are stored to `regs`: main-part values a
+    // later main chunk reads, prelude values the main part or a later prelude
+    // chunk reads
+    let mut chunk_of: Vec<u32> = vec![u32::MAX; n_regs];
+    for (c, segs) in main_chunks.iter().enumerate() {
+        for seg in segs {
+            for &(r, _) in &main[seg.start()..seg.end()] {
+                chunk_of[r as usize] = c as u32;
+            }
+        }
+    }
+    let mut spill = vec![false; n_regs];
+    let mut last_use = vec![0usize; n_regs];
+    for (i, &(r, ins)) in main.iter().enumerate() {
+        let c = chunk_of[r as usize];
+        for o in ins.operands().into_iter().flatten() {
+            let oc = chunk_of[o as usize];
+            if oc == u32::MAX || oc < c {
+                spill[o as usize] = true;
+            }
+            last_use[o as usize] = i;
+        }
+    }
+    let mut pre_chunk: Vec<u32> = vec![u32::MAX; n_regs];
+    for (i, &(r, _)) in pre.iter().enumerate() {
+        pre_chunk[r as usize] = (i / chunk) as u32;
+    }
+    for (i, &(_, ins)) in pre.iter().enumerate() {
+        for o in ins.operands().into_iter().flatten() {
+            if (pre_chunk[o as usize] as usize) < i / chunk {
+                spill[o as usize] = true;
+            }
+        }
+    }
+    for &r in pre_out {
+        spill[r as usize] = true;
+    }
+    // a loop's values read after it (by later code or another chunk) are
+    // stored to `regs` in every repetition, at the register of that repetition
+    for seg in &segs {
+        if let Segment::Loop { start, len, count } = *seg {
+            let end = start + len * count;
+            for j in 0..len {
+                let regs_of = (0..count).map(|k| main[start + k * len + j].0 as usize);
+                if regs_of.clone().any(|r| spill[r] || last_use[r] >= end) {
+                    regs_of.for_each(|r| spill[r] = true);
+                }
+            }
         }
     }
     for (r, s) in spill.iter_mut().enumerate() {
@@ -231,20 +608,16 @@ pub(crate) fn compile(
             *s = false;
         }
     }
-    let mut need = Needs::default();
+    let mut n_home = n_regs + pre_out.len();
+    for &(r, _) in main {
+        if spill[r as usize] {
+            home[r as usize] = n_home as u32;
+            n_home += 1;
+        }
+    }
     let mut ctx = module.make_context();
     let mut fctx = FunctionBuilderContext::new();
     let mut ids = (Vec::new(), Vec::new());
-    let pre_chunks: Vec<&[(u32, Instr)]> = if pre.is_empty() {
-        vec![&[]]
-    } else {
-        pre.chunks(chunk).collect()
-    };
-    let main_chunks: Vec<&[(u32, Instr)]> = if main.is_empty() {
-        vec![&[]]
-    } else {
-        main.chunks(chunk).collect()
-    };
     for (is_pre, chunks) in [(true, &pre_chunks), (false, &main_chunks)] {
         for (k, part) in chunks.iter().enumerate() {
             ctx.func.signature = sig.clone();
@@ -252,9 +625,10 @@ pub(crate) fn compile(
                 &mut ctx,
                 &mut fctx,
                 ptr,
+                if is_pre { pre } else { main },
                 part,
+                if is_pre { None } else { Some(&layout) },
                 Role {
-                    is_pre,
                     outputs: if !is_pre && k + 1 == chunks.len() {
                         &late
                     } else {
@@ -262,6 +636,7 @@ pub(crate) fn compile(
                     },
                     out_of: if is_pre { &[] } else { &out_of },
                     spill: &spill,
+                    home: &home,
                     inline: &inline,
                 },
                 n_regs,
@@ -289,31 +664,22 @@ pub(crate) fn compile(
         need_y: need.y,
         need_p: need.p,
         need_modes: need.modes,
-        need_regs: n_regs,
+        need_regs: n_home,
         need_out: outputs.len(),
     })
 }
 
-/// The registers an instruction reads.
-fn operands(ins: Instr) -> [Option<u32>; 3] {
-    match ins {
-        Instr::Const(_) | Instr::Y(_) | Instr::P(_) | Instr::T => [None; 3],
-        Instr::Un(_, a) => [Some(a), None, None],
-        Instr::Bin(_, a, b) | Instr::Rel(_, a, b, _) => [Some(a), Some(b), None],
-        Instr::If(c, a, b) => [Some(c), Some(a), Some(b)],
-    }
-}
-
-/// What a chunk is: part of the prelude or of the main part; it stores the
-/// registers marked in `spill` (those another chunk reads), the outputs it
-/// computes (`out_of`) and, at its end, `outputs` (index in `out`,
-/// register); it reads the leaves marked in `inline` where they are used.
+/// What a chunk stores: the registers marked in `spill` (those another
+/// chunk or code after a loop reads), the outputs it computes (`out_of`)
+/// and, at its end, `outputs` (index in `out`, register); it reads the
+/// leaves marked in `inline` where they are used.
 struct Role<'a> {
-    is_pre: bool,
     outputs: &'a [(usize, u32)],
     /// Output indices of each register computed by the main part.
     out_of: &'a [Vec<usize>],
     spill: &'a [bool],
+    /// Where in `regs` a stored value goes.
+    home: &'a [u32],
     inline: &'a [Option<Instr>],
 }
 
@@ -324,12 +690,16 @@ struct Needs {
     modes: usize,
 }
 
+/// Emit one function: `segs` of `list` (the prelude when `layout` is None,
+/// else the main part).
 #[allow(clippy::too_many_arguments)]
 fn emit(
     ctx: &mut Context,
     fctx: &mut FunctionBuilderContext,
     ptr: types::Type,
-    part: &[(u32, Instr)],
+    list: &[(u32, Instr)],
+    segs: &[Segment],
+    layout: Option<&Layout>,
     role: Role,
     n_regs: usize,
     konst: &[Option<f64>],
@@ -360,19 +730,14 @@ fn emit(
     bin_sig.params.push(AbiParam::new(types::F64));
     bin_sig.returns.push(AbiParam::new(types::F64));
     let bin_sig = b.import_signature(bin_sig);
-    // value of each register defined in this part, or loaded from `regs` once
+    // value of each register defined in this function's straight code
     let mut val: Vec<Option<Value>> = vec![None; n_regs];
     let mut zero_one: Option<(Value, Value)> = None;
     let mut sign_mask: Option<Value> = None;
-    let is_pre = role.is_pre;
-    let has_modes = if is_pre {
-        None
-    } else {
-        Some(
-            b.ins()
-                .icmp_imm(cranelift_codegen::ir::condcodes::IntCC::NotEqual, modes, 0),
-        )
-    };
+    let has_modes = layout.map(|_| {
+        b.ins()
+            .icmp_imm(cranelift_codegen::ir::condcodes::IntCC::NotEqual, modes, 0)
+    });
 
     macro_rules! get {
         ($r:expr) => {{
@@ -380,16 +745,16 @@ fn emit(
             match (val[r], role.inline[r]) {
                 (Some(v), _) => v,
                 (None, Some(Instr::P(k))) => {
-                    need.p = need.p.max(k as usize + 1);
                     b.ins().load(types::F64, ld, p, (8 * k as usize) as i32)
                 }
                 (None, Some(Instr::Y(k))) => {
-                    need.y = need.y.max(k as usize + 1);
                     b.ins().load(types::F64, ld, y, (8 * k as usize) as i32)
                 }
                 (None, Some(Instr::Const(c))) => b.ins().f64const(c),
                 (None, Some(_)) => t,
-                (None, None) => b.ins().load(types::F64, ld, regs, (8 * r) as i32),
+                (None, None) => b
+                    .ins()
+                    .load(types::F64, ld, regs, (8 * role.home[r]) as i32),
             }
         }};
     }
@@ -408,14 +773,14 @@ fn emit(
             b.ins().select($c, o, z)
         }};
     }
-
-    for &(r, ins) in part {
-        let v = match ins {
-            // leaves: emitted at each use (see `compile`)
-            Instr::Const(_) | Instr::Y(_) | Instr::P(_) | Instr::T => continue,
-            Instr::Un(op, a) => {
-                let x = get!(a);
-                match op {
+    // the value of a computing instruction (not a leaf, not an event
+    // relation) from the values of its operands
+    macro_rules! arith {
+        ($ins:expr, $a:expr) => {{
+            let a: [Value; 3] = $a;
+            let (x, z) = (a[0], a[1]);
+            match $ins {
+                Instr::Un(op, _) => match op {
                     // x ^ sign bit, the mask made once per chunk (fneg
                     // would build it at every use), same bits as fneg
                     UnOp::Neg => {
@@ -449,11 +814,8 @@ fn emit(
                     UnOp::Log => call1!(f_ln, x),
                     UnOp::Log10 => call1!(f_log10, x),
                     UnOp::Tanh => call1!(f_tanh, x),
-                }
-            }
-            Instr::Bin(op, ra, rb) => {
-                let (x, z) = (get!(ra), get!(rb));
-                match op {
+                },
+                Instr::Bin(op, _, rb) => match op {
                     BinOp::Add => b.ins().fadd(x, z),
                     BinOp::Sub => b.ins().fsub(x, z),
                     BinOp::Mul => b.ins().fmul(x, z),
@@ -489,64 +851,234 @@ fn emit(
                         };
                         bool_to_f64!(c)
                     }
+                },
+                Instr::Rel(op, ..) => {
+                    let c = b.ins().fcmp(float_cc(op), x, z);
+                    bool_to_f64!(c)
+                }
+                Instr::If(..) => {
+                    let zero = b.ins().f64const(0.0);
+                    let cond = b.ins().fcmp(FloatCC::NotEqual, x, zero);
+                    b.ins().select(cond, z, a[2])
+                }
+                Instr::Const(_) | Instr::Y(_) | Instr::P(_) | Instr::T => {
+                    unreachable!("leaves are emitted at their uses")
                 }
             }
-            Instr::Rel(op, ra, rb, ev) => {
-                let (x, z) = (get!(ra), get!(rb));
-                let cc = match op {
-                    RelOp::Lt => FloatCC::LessThan,
-                    RelOp::Le => FloatCC::LessThanOrEqual,
-                    RelOp::Gt => FloatCC::GreaterThan,
-                    RelOp::Ge => FloatCC::GreaterThanOrEqual,
-                    RelOp::Eq => FloatCC::Equal,
-                    RelOp::Ne => FloatCC::NotEqual,
+        }};
+    }
+
+    for &seg in segs {
+        match seg {
+            Segment::Straight { start, end } => {
+                for &(r, ins) in &list[start..end] {
+                    if ins.is_leaf() {
+                        // emitted at each use (see `compile`)
+                        continue;
+                    }
+                    let v = match (ins, has_modes) {
+                        (Instr::Rel(op, ra, rb, Some(k)), Some(has)) => {
+                            let (x, z) = (get!(ra), get!(rb));
+                            // frozen between events: the mode when modes are given
+                            need.modes = need.modes.max(k as usize + 1);
+                            let frozen = b.create_block();
+                            let live = b.create_block();
+                            let join = b.create_block();
+                            b.append_block_param(join, types::F64);
+                            b.ins().brif(has, frozen, &[], live, &[]);
+                            b.switch_to_block(frozen);
+                            b.seal_block(frozen);
+                            let m = b.ins().uload8(types::I32, ro, modes, k as i32);
+                            let (zv, ov) = (b.ins().f64const(0.0), b.ins().f64const(1.0));
+                            let fv = b.ins().select(m, ov, zv);
+                            b.ins().jump(join, &[fv.into()]);
+                            b.switch_to_block(live);
+                            b.seal_block(live);
+                            let c = b.ins().fcmp(float_cc(op), x, z);
+                            let (zv, ov) = (b.ins().f64const(0.0), b.ins().f64const(1.0));
+                            let lv = b.ins().select(c, ov, zv);
+                            b.ins().jump(join, &[lv.into()]);
+                            b.switch_to_block(join);
+                            b.seal_block(join);
+                            // constants made before the branch belong to a block that still dominates
+                            b.block_params(join)[0]
+                        }
+                        _ => {
+                            let mut a = [t; 3];
+                            for (slot, o) in a.iter_mut().zip(ins.operands()) {
+                                if let Some(o) = o {
+                                    *slot = get!(o);
+                                }
+                            }
+                            arith!(ins, a)
+                        }
+                    };
+                    val[r as usize] = Some(v);
+                    if role.spill[r as usize] {
+                        let at = 8 * role.home[r as usize] as i32;
+                        b.ins().store(rw, v, regs, at);
+                    }
+                    if let Some(outs) = role.out_of.get(r as usize) {
+                        for &i in outs {
+                            b.ins().store(rw, v, out, (8 * i) as i32);
+                        }
+                    }
+                }
+            }
+            Segment::Loop { start, len, count } => {
+                let lay = layout.expect("loops are made in the main part only");
+                // Each repetition k reads the leaves, prelude results and
+                // writes the outputs and stores of repetition 0 shifted by k
+                // index steps: one pointer per (array, step), advanced each
+                // repetition. Values of the repetition before are block
+                // parameters ("carried"); values computed before the loop
+                // are used as they are.
+                let bases = [y, p, regs, out];
+                let mut ptrs: Vec<(usize, i64)> = Vec::new();
+                let mut carried: Vec<usize> = Vec::new();
+                let pair = |j: usize| (list[start + j], list[start + len + j]);
+                let index_step = |k0: u32, k1: u32| k1 as i64 - k0 as i64;
+                for j in 0..len {
+                    let ((r0, a), (r1, c)) = pair(j);
+                    if a.is_leaf() {
+                        continue;
+                    }
+                    let mut want = |base: usize, step: i64| {
+                        if step != 0 && !ptrs.contains(&(base, step)) {
+                            ptrs.push((base, step));
+                        }
+                    };
+                    for (x, z) in a.operands().into_iter().zip(c.operands()) {
+                        let (Some(x), Some(z)) = (x, z) else { continue };
+                        match (lay.src(x), lay.src(z)) {
+                            (Src::Y(k0), Src::Y(k1)) => want(0, index_step(k0, k1)),
+                            (Src::P(k0), Src::P(k1)) => want(1, index_step(k0, k1)),
+                            (Src::Regs(k0), Src::Regs(k1)) => want(2, index_step(k0, k1)),
+                            (Src::Main(p0), Src::Main(p1)) if p0 != p1 && p0 < start => {
+                                let slot = p0 + len - start;
+                                if !carried.contains(&slot) {
+                                    carried.push(slot);
+                                }
+                            }
+                            _ => {}
+                        }
+                    }
+                    if role.spill[r0 as usize] {
+                        want(
+                            2,
+                            index_step(role.home[r0 as usize], role.home[r1 as usize]),
+                        );
+                    }
+                    for (&o0, &o1) in role.out_of[r0 as usize]
+                        .iter()
+                        .zip(&role.out_of[r1 as usize])
+                    {
+                        want(3, o1 as i64 - o0 as i64);
+                    }
+                }
+                let header = b.create_block();
+                let exit = b.create_block();
+                b.append_block_param(header, ptr);
+                for _ in &ptrs {
+                    b.append_block_param(header, ptr);
+                }
+                for _ in &carried {
+                    b.append_block_param(header, types::F64);
+                }
+                let mut init: Vec<BlockArg> = vec![b.ins().iconst(ptr, 0).into()];
+                init.extend(ptrs.iter().map(|&(base, _)| BlockArg::from(bases[base])));
+                for &slot in &carried {
+                    let v = get!(list[start + slot - len].0);
+                    init.push(v.into());
+                }
+                b.ins().jump(header, &init);
+                b.switch_to_block(header);
+                let hp = b.block_params(header).to_vec();
+                let at = |base: usize, step: i64| -> Value {
+                    if step == 0 {
+                        bases[base]
+                    } else {
+                        hp[1 + ptrs
+                            .iter()
+                            .position(|&q| q == (base, step))
+                            .expect("collected")]
+                    }
                 };
-                match (ev, has_modes) {
-                    (Some(k), Some(has)) => {
-                        // frozen between events: the mode when modes are given
-                        need.modes = need.modes.max(k as usize + 1);
-                        let frozen = b.create_block();
-                        let live = b.create_block();
-                        let join = b.create_block();
-                        b.append_block_param(join, types::F64);
-                        b.ins().brif(has, frozen, &[], live, &[]);
-                        b.switch_to_block(frozen);
-                        b.seal_block(frozen);
-                        let m = b.ins().uload8(types::I32, ro, modes, k as i32);
-                        let (zv, ov) = (b.ins().f64const(0.0), b.ins().f64const(1.0));
-                        let fv = b.ins().select(m, ov, zv);
-                        b.ins().jump(join, &[fv.into()]);
-                        b.switch_to_block(live);
-                        b.seal_block(live);
-                        let c = b.ins().fcmp(cc, x, z);
-                        let (zv, ov) = (b.ins().f64const(0.0), b.ins().f64const(1.0));
-                        let lv = b.ins().select(c, ov, zv);
-                        b.ins().jump(join, &[lv.into()]);
-                        b.switch_to_block(join);
-                        b.seal_block(join);
-                        // constants made before the branch belong to a block that still dominates
-                        b.block_params(join)[0]
+                let mut local: Vec<Option<Value>> = vec![None; len];
+                for j in 0..len {
+                    let ((r0, a), (r1, c)) = pair(j);
+                    if a.is_leaf() {
+                        continue;
                     }
-                    _ => {
-                        let c = b.ins().fcmp(cc, x, z);
-                        bool_to_f64!(c)
+                    let mut args = [t; 3];
+                    for (slot, (x, z)) in args
+                        .iter_mut()
+                        .zip(a.operands().into_iter().zip(c.operands()))
+                    {
+                        let (Some(x), Some(z)) = (x, z) else { continue };
+                        *slot = match (lay.src(x), lay.src(z)) {
+                            (Src::Y(k0), Src::Y(k1)) => b.ins().load(
+                                types::F64,
+                                ld,
+                                at(0, index_step(k0, k1)),
+                                8 * k0 as i32,
+                            ),
+                            (Src::P(k0), Src::P(k1)) => b.ins().load(
+                                types::F64,
+                                ld,
+                                at(1, index_step(k0, k1)),
+                                8 * k0 as i32,
+                            ),
+                            (Src::Regs(k0), Src::Regs(k1)) => b.ins().load(
+                                types::F64,
+                                ld,
+                                at(2, index_step(k0, k1)),
+                                8 * k0 as i32,
+                            ),
+                            (Src::Main(p0), Src::Main(p1)) if p0 == p1 => get!(x),
+                            (Src::Main(p0), _) if p0 >= start => {
+                                local[p0 - start].expect("computed earlier in the repetition")
+                            }
+                            (Src::Main(p0), _) => {
+                                let slot = p0 + len - start;
+                                hp[1 + ptrs.len()
+                                    + carried.iter().position(|&s| s == slot).expect("collected")]
+                            }
+                            _ => get!(x),
+                        };
+                    }
+                    let v = arith!(a, args);
+                    local[j] = Some(v);
+                    if role.spill[r0 as usize] {
+                        let (h0, h1) = (role.home[r0 as usize], role.home[r1 as usize]);
+                        b.ins()
+                            .store(rw, v, at(2, index_step(h0, h1)), 8 * h0 as i32);
+                    }
+                    for (&o0, &o1) in role.out_of[r0 as usize]
+                        .iter()
+                        .zip(&role.out_of[r1 as usize])
+                    {
+                        b.ins()
+                            .store(rw, v, at(3, o1 as i64 - o0 as i64), 8 * o0 as i32);
                     }
                 }
-            }
-            Instr::If(c, ra, rb) => {
-                let (cv, x, z) = (get!(c), get!(ra), get!(rb));
-                let zero = b.ins().f64const(0.0);
-                let cond = b.ins().fcmp(FloatCC::NotEqual, cv, zero);
-                b.ins().select(cond, x, z)
-            }
-        };
-        val[r as usize] = Some(v);
-        if role.spill[r as usize] {
-            b.ins().store(rw, v, regs, (8 * r as usize) as i32);
-        }
-        if let Some(outs) = role.out_of.get(r as usize) {
-            for &i in outs {
-                b.ins().store(rw, v, out, (8 * i) as i32);
+                let next_k = b.ins().iadd_imm(hp[0], 1);
+                let mut next: Vec<BlockArg> = vec![next_k.into()];
+                for (q, &(_, step)) in ptrs.iter().enumerate() {
+                    next.push(b.ins().iadd_imm(hp[1 + q], 8 * step).into());
+                }
+                for &slot in &carried {
+                    next.push(local[slot].expect("a computed value").into());
+                }
+                let more = b.ins().icmp_imm(
+                    cranelift_codegen::ir::condcodes::IntCC::UnsignedLessThan,
+                    next_k,
+                    count as i64,
+                );
+                b.ins().brif(more, header, &next, exit, &[]);
+                b.seal_block(header);
+                b.switch_to_block(exit);
+                b.seal_block(exit);
             }
         }
     }
@@ -558,11 +1090,21 @@ fn emit(
     b.finalize();
 }
 
+fn float_cc(op: RelOp) -> FloatCC {
+    match op {
+        RelOp::Lt => FloatCC::LessThan,
+        RelOp::Le => FloatCC::LessThanOrEqual,
+        RelOp::Gt => FloatCC::GreaterThan,
+        RelOp::Ge => FloatCC::GreaterThanOrEqual,
+        RelOp::Eq => FloatCC::Equal,
+        RelOp::Ne => FloatCC::NotEqual,
+    }
+}
 #[cfg(test)]
 mod tests {
     use std::collections::HashMap;
 
-    use super::{CHUNK, TEST_CHUNK};
+    use super::{CHUNK, TEST_CHUNK, TEST_MIN_ROLLED};
     use crate::node::{BinOp, ExprId, Leaf, Pool, RelOp, UnOp};
     use crate::tape::{Load, TapeBuilder};
 
@@ -763,6 +1305,164 @@ mod tests {
                 "case {case}: every prepare and every evaluation ran native code"
             );
         }
+    }
+
+    /// Tapes made of repeated cells (a chain's links, a line's segments):
+    /// each cell a random program over its own values, the cell before,
+    /// shifted leaves and parameters, and values shared by all cells. The
+    /// loops the finder makes give the interpreter's values on every output,
+    /// at any chunk size, and loops do form.
+    #[test]
+    fn loops_over_repeated_cells_give_the_interpreters_values() {
+        let mut rng = Lcg(0x2545_f491_4f6c_dd1d);
+        TEST_MIN_ROLLED.store(1, std::sync::atomic::Ordering::Relaxed);
+        let mut with_loops = 0;
+        let cases = 40;
+        for case in 0..cases {
+            let mut pool = Pool::new();
+            let cells = 4 + rng.below(12) as u32;
+            let (y_step, p_step) = (1 + rng.below(3) as u32, rng.below(3) as u32);
+            let ny = 3 + y_step * (cells + 1);
+            let np = 4 + p_step * (cells + 1);
+            let shared = {
+                let a = pool.var(0);
+                let b = pool.param(1);
+                pool.bin(BinOp::Mul, a, b)
+            };
+            // the cell program: (op, operand picks) drawn once, applied to every cell
+            let size = 3 + rng.below(10);
+            #[derive(Clone, Copy)]
+            enum Pick {
+                Own(usize),
+                Before(usize),
+                Y(u32),
+                P(u32),
+                Shared,
+                Time,
+                Num(f64),
+            }
+            let pick = |rng: &mut Lcg, k: usize| match rng.below(8) {
+                0 | 1 if k > 0 => Pick::Own(rng.below(k)),
+                2 | 3 => Pick::Before(rng.below(size)),
+                4 => Pick::Y(rng.below(y_step as usize + 1) as u32),
+                5 => Pick::P(rng.below(p_step as usize + 1) as u32),
+                6 => match rng.below(3) {
+                    0 => Pick::Shared,
+                    1 => Pick::Time,
+                    _ => Pick::Num(rng.value()),
+                },
+                _ => Pick::Y(rng.below(y_step as usize + 1) as u32),
+            };
+            let program: Vec<(usize, [Pick; 3])> = (0..size)
+                .map(|k| {
+                    (
+                        rng.below(12),
+                        [pick(&mut rng, k), pick(&mut rng, k), pick(&mut rng, k)],
+                    )
+                })
+                .collect();
+            let mut before: Vec<ExprId> = (0..size).map(|i| pool.var(1 + (i as u32 % 2))).collect();
+            let mut roots = Vec::new();
+            for c in 0..cells {
+                let mut own: Vec<ExprId> = Vec::new();
+                for &(op, picks) in &program {
+                    let arg = |q: usize, pool: &mut Pool| match picks[q] {
+                        Pick::Own(i) => own[i],
+                        Pick::Before(i) => before[i],
+                        Pick::Y(o) => pool.var(3 + y_step * c + o),
+                        Pick::P(o) => {
+                            let p = pool.param(3 + p_step * c + o);
+                            // parameter arithmetic: a prelude result per cell
+                            let two = pool.num(2.0);
+                            pool.bin(BinOp::Mul, p, two)
+                        }
+                        Pick::Shared => shared,
+                        Pick::Time => pool.time(),
+                        Pick::Num(v) => pool.num(v),
+                    };
+                    let (a, b, d) = (arg(0, &mut pool), arg(1, &mut pool), arg(2, &mut pool));
+                    let e = match op {
+                        0 => pool.un(UN[(case + c as usize) % 2 * 11], a), // neg or abs
+                        1 => pool.un(UnOp::Sin, a),
+                        2..=5 => pool.bin(BIN[op - 2], a, b),
+                        6 => pool.bin(BinOp::Min, a, b),
+                        7 => pool.bin(BinOp::Max, a, b),
+                        8 => pool.rel(RelOp::Lt, a, b),
+                        9 => {
+                            let r = pool.rel(RelOp::Ge, a, d);
+                            pool.if_else(r, a, b)
+                        }
+                        _ => pool.bin(BinOp::Add, a, b),
+                    };
+                    own.push(e);
+                }
+                // a few of each cell's values are outputs, in cell order
+                roots.push(own[size - 1]);
+                if size > 4 {
+                    roots.push(own[size / 2]);
+                }
+                before = own;
+            }
+            roots.push(before[0]);
+            let load = |l: Leaf| match l {
+                Leaf::Var(i) => Some(Load::Y(i)),
+                Leaf::Param(i) => Some(Load::P(i)),
+                Leaf::Time => Some(Load::Time),
+                Leaf::Der(_) => None,
+            };
+            let events = HashMap::new();
+            let tape = TapeBuilder::new(&pool, &load, &events)
+                .compile(&roots)
+                .unwrap();
+            TEST_CHUNK.store(
+                [CHUNK, 5, 16][case % 3],
+                std::sync::atomic::Ordering::Relaxed,
+            );
+            let native = tape.clone();
+            if !native.compile_native() {
+                assert!(
+                    !crate::tape::native::enabled(),
+                    "only KIRCHHOFF_NO_JIT=1 refuses"
+                );
+                return;
+            }
+            if super::LOOPS_MADE.with(|c| c.get()) > 0 {
+                with_loops += 1;
+            }
+            for trial in 0..6 {
+                let y: Vec<f64> = (0..ny).map(|_| rng.value()).collect();
+                let p: Vec<f64> = (0..np).map(|_| rng.value()).collect();
+                let t = rng.value();
+                let mut ri = vec![f64::NAN; tape.n_registers()];
+                let mut rn = ri.clone();
+                let (mut oi, mut on) = (vec![0.0; roots.len()], vec![0.0; roots.len()]);
+                tape.prepare_interpreted(&p, &mut ri);
+                tape.interpret(t, &y, &p, None, &mut ri, &mut oi);
+                native.eval(t, &y, &p, None, &mut rn, &mut on);
+                // registers prepared by the interpreter (as before the tape was compiled)
+                let mut rm = vec![f64::NAN; tape.n_registers()];
+                let mut om = vec![0.0; roots.len()];
+                native.prepare_interpreted(&p, &mut rm);
+                native.eval_prepared(t, &y, &p, None, &mut rm, &mut om);
+                for k in 0..roots.len() {
+                    assert!(
+                        same(oi[k], on[k]) && same(oi[k], om[k]),
+                        "case {case} trial {trial} output {k}: interpreter {} native {} \
+                         (after the interpreter's prepare {}) — a loop repeats the straight \
+                         code's operations in the same order",
+                        oi[k],
+                        on[k],
+                        om[k]
+                    );
+                }
+            }
+        }
+        TEST_CHUNK.store(CHUNK, std::sync::atomic::Ordering::Relaxed);
+        TEST_MIN_ROLLED.store(super::MIN_ROLLED, std::sync::atomic::Ordering::Relaxed);
+        assert!(
+            with_loops * 4 >= cases * 3,
+            "{with_loops} of {cases} cell tapes were rolled into loops: repeated cells are what loops are for"
+        );
     }
 
     /// Slices shorter than the code needs fall back to the interpreter

@@ -46,7 +46,15 @@ pub struct Tape {
     /// (destination register, instruction), in dependency order.
     pub(crate) pre: Vec<(u32, Instr)>,
     main: Vec<(u32, Instr)>,
+    /// One register per instruction.
     n_regs: usize,
+    /// The prelude results the per-call part or the outputs read, in
+    /// register order. Both preludes also store them side by side after
+    /// the registers (at `n_regs + i`), where native code reads them: a few
+    /// values a repetition apart in memory instead of one per
+    /// instruction's register, so that a large model's per-call reads stay
+    /// in the data cache.
+    pre_out: Vec<u32>,
     outputs: Vec<u32>,
     #[cfg(feature = "jit")]
     native: native::Slot,
@@ -206,15 +214,48 @@ impl<'a> TapeBuilder<'a> {
                 main.push((r, ins));
             }
         }
-        let outputs = roots.iter().map(|r| reg[r]).collect();
+        let outputs: Vec<u32> = roots.iter().map(|r| reg[r]).collect();
+        let mut read = vec![false; constant.len()];
+        for o in main
+            .iter()
+            .flat_map(|&(_, ins)| ins.operands())
+            .flatten()
+            .chain(outputs.iter().copied())
+        {
+            read[o as usize] = true;
+        }
+        // leaves are loaded where they are used, not read from registers
+        let pre_out = pre
+            .iter()
+            .filter(|&&(r, ins)| read[r as usize] && !ins.is_leaf())
+            .map(|&(r, _)| r)
+            .collect();
         Ok(Tape {
             pre,
             main,
             n_regs: constant.len(),
+            pre_out,
             outputs,
             #[cfg(feature = "jit")]
             native: Default::default(),
         })
+    }
+}
+
+impl Instr {
+    /// The registers it reads.
+    pub(crate) fn operands(self) -> [Option<u32>; 3] {
+        match self {
+            Instr::Const(_) | Instr::Y(_) | Instr::P(_) | Instr::T => [None; 3],
+            Instr::Un(_, a) => [Some(a), None, None],
+            Instr::Bin(_, a, b) | Instr::Rel(_, a, b, _) => [Some(a), Some(b), None],
+            Instr::If(c, a, b) => [Some(c), Some(a), Some(b)],
+        }
+    }
+
+    /// Loads and constants: native code emits them where they are used.
+    pub(crate) fn is_leaf(self) -> bool {
+        matches!(self, Instr::P(_) | Instr::Const(_) | Instr::Y(_) | Instr::T)
     }
 }
 
@@ -245,9 +286,16 @@ fn step(ins: Instr, t: f64, y: &[f64], p: &[f64], modes: Option<&[bool]>, regs: 
 }
 
 impl Tape {
-    /// Registers needed by [`Tape::eval`].
+    /// Length of the register buffer [`Tape::eval`] needs: one register per
+    /// instruction, the prelude results again side by side, and room for the
+    /// values native code passes between its functions.
     pub fn n_registers(&self) -> usize {
-        self.n_regs
+        self.n_regs + self.pre_out.len() + self.main.len()
+    }
+
+    /// Instructions of the prelude and the per-call part.
+    pub fn n_instructions(&self) -> usize {
+        self.pre.len() + self.main.len()
     }
 
     pub fn n_outputs(&self) -> usize {
@@ -291,6 +339,10 @@ impl Tape {
     pub(crate) fn prepare_interpreted(&self, p: &[f64], regs: &mut [f64]) {
         for &(r, ins) in &self.pre {
             regs[r as usize] = step(ins, 0.0, &[], p, None, regs);
+        }
+        // where native code reads them (it may be compiled before the next prepare)
+        for (i, &r) in self.pre_out.iter().enumerate() {
+            regs[self.n_regs + i] = regs[r as usize];
         }
     }
 
@@ -392,9 +444,15 @@ impl Tape {
         self.native
             .code
             .get_or_init(|| {
-                crate::jit::compile(&self.pre, &self.main, self.n_regs, &self.outputs)
-                    .ok()
-                    .map(std::sync::Arc::new)
+                crate::jit::compile(
+                    &self.pre,
+                    &self.main,
+                    self.n_regs,
+                    &self.pre_out,
+                    &self.outputs,
+                )
+                .ok()
+                .map(std::sync::Arc::new)
             })
             .as_deref()
     }

@@ -21,7 +21,7 @@
 //!   their integration time is interpolated (log–log) to Kirchhoff's error, so
 //!   the ratios are at equal accuracy.
 //! - **(b)** models/brakes/liette_caliper.json for 3 s, **(c)**
-//!   models/brakes/chevillot_70dof.json for 3 s, **(d)** a 100 × 100
+//!   models/brakes/chevillot_70dof_separating.json for 3 s, **(d)** a 100 × 100
 //!   stability map of models/brakes/sinou_whirl.json (both when they exist),
 //!   **(e)** load + flatten of the largest chain.
 //!
@@ -1696,8 +1696,10 @@ fn main() {
         ),
         (
             "c",
-            "models/brakes/chevillot_70dof.json",
-            "(c) 70-DOF chevillot transient, 3 s (target < 2 s)",
+            // the separating contact law: with the full-contact closed forms the whirl
+            // grows without bound and leaves the law's validity by 0.06 s
+            "models/brakes/chevillot_70dof_separating.json",
+            "(c) 70-DOF chevillot transient (separating contact), 3 s (target < 2 s)",
         ),
     ];
     for (key, file, title) in cases {

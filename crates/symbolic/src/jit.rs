@@ -449,6 +449,8 @@ fn into_chunks(segs: &[Segment], chunk: usize) -> Vec<Vec<Segment>> {
 thread_local! {
     /// Loops made by the last compile on this thread (tests check loops form).
     static LOOPS_MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    /// Copy loops of outputs made on this thread so far.
+    static COPY_LOOPS_MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
 /// Compile a tape's prelude and main part.
@@ -1082,12 +1084,177 @@ fn emit(
             }
         }
     }
-    for &(i, r) in role.outputs {
+    // outputs the main part does not compute (a linear model's Jacobian is
+    // all of them): repeated runs are copied by loops, the rest one by one
+    let srcs: Vec<CopySrc> = role
+        .outputs
+        .iter()
+        .map(|&(_, r)| copy_src(r, role.inline, role.home))
+        .collect();
+    let outs: Vec<usize> = role.outputs.iter().map(|&(i, _)| i).collect();
+    let mut next = 0;
+    let runs = copy_runs(&srcs, &outs);
+    #[cfg(test)]
+    COPY_LOOPS_MADE.with(|c| c.set(c.get() + runs.len()));
+    for (start, len, count) in runs {
+        for &(i, r) in &role.outputs[next..start] {
+            let v = get!(r);
+            b.ins().store(rw, v, out, (8 * i) as i32);
+        }
+        // the body copies `unroll` repetitions; the repetitions left over are copied one by one
+        let unroll = (COPY_BODY / len).clamp(1, count);
+        let iters = count / unroll;
+        let bases = [y, p, regs, out];
+        let step_of = |j: usize| -> (i64, i64) {
+            let (a, c) = (srcs[start + j], srcs[start + len + j]);
+            (
+                c.index - a.index,
+                outs[start + len + j] as i64 - outs[start + j] as i64,
+            )
+        };
+        // one pointer per (array, step per iteration); constants and time need none
+        let mut ptrs: Vec<(usize, i64)> = Vec::new();
+        for j in 0..len {
+            let (ss, so) = step_of(j);
+            for (base, step) in [(srcs[start + j].base, ss), (3, so)] {
+                let want = (base, step * unroll as i64);
+                if base <= 3 && want.1 != 0 && !ptrs.contains(&want) {
+                    ptrs.push(want);
+                }
+            }
+        }
+        let header = b.create_block();
+        let exit = b.create_block();
+        b.append_block_param(header, ptr);
+        for _ in &ptrs {
+            b.append_block_param(header, ptr);
+        }
+        let mut init: Vec<BlockArg> = vec![b.ins().iconst(ptr, 0).into()];
+        init.extend(ptrs.iter().map(|&(base, _)| BlockArg::from(bases[base])));
+        b.ins().jump(header, &init);
+        b.switch_to_block(header);
+        let hp = b.block_params(header).to_vec();
+        let at = |base: usize, step: i64| -> Value {
+            if step == 0 {
+                bases[base]
+            } else {
+                hp[1 + ptrs
+                    .iter()
+                    .position(|&q| q == (base, step))
+                    .expect("collected")]
+            }
+        };
+        for u in 0..unroll {
+            for j in 0..len {
+                let (ss, so) = step_of(j);
+                let src = srcs[start + j];
+                let v = match src.base {
+                    BASE_CONST => b.ins().f64const(f64::from_bits(src.index as u64)),
+                    BASE_TIME => t,
+                    base => {
+                        let off = 8 * (src.index + u as i64 * ss);
+                        b.ins()
+                            .load(types::F64, ld, at(base, ss * unroll as i64), off as i32)
+                    }
+                };
+                let off = 8 * (outs[start + j] as i64 + u as i64 * so);
+                b.ins().store(rw, v, at(3, so * unroll as i64), off as i32);
+            }
+        }
+        let next_k = b.ins().iadd_imm(hp[0], 1);
+        let mut args: Vec<BlockArg> = vec![next_k.into()];
+        for (q, &(_, step)) in ptrs.iter().enumerate() {
+            args.push(b.ins().iadd_imm(hp[1 + q], 8 * step).into());
+        }
+        let more = b.ins().icmp_imm(
+            cranelift_codegen::ir::condcodes::IntCC::UnsignedLessThan,
+            next_k,
+            iters as i64,
+        );
+        b.ins().brif(more, header, &args, exit, &[]);
+        b.seal_block(header);
+        b.switch_to_block(exit);
+        b.seal_block(exit);
+        next = start + iters * unroll * len;
+        for &(i, r) in &role.outputs[next..start + len * count] {
+            let v = get!(r);
+            b.ins().store(rw, v, out, (8 * i) as i32);
+        }
+        next = start + len * count;
+    }
+    for &(i, r) in &role.outputs[next..] {
         let v = get!(r);
         b.ins().store(rw, v, out, (8 * i) as i32);
     }
     b.ins().return_(&[]);
     b.finalize();
+}
+
+/// Elements a copy loop's body copies (repetitions of a short run are unrolled to this).
+const COPY_BODY: usize = 16;
+/// Fewest outputs worth a copy loop.
+const MIN_COPIED: usize = 64;
+const BASE_CONST: usize = 4;
+const BASE_TIME: usize = 5;
+
+/// Where a copied output comes from: `base` 0 y, 1 p, 2 regs (`index` into
+/// them), [`BASE_CONST`] (`index` = the bits), [`BASE_TIME`].
+#[derive(Clone, Copy, PartialEq)]
+struct CopySrc {
+    base: usize,
+    index: i64,
+}
+
+fn copy_src(r: u32, inline: &[Option<Instr>], home: &[u32]) -> CopySrc {
+    let (base, index) = match inline[r as usize] {
+        Some(Instr::Y(k)) => (0, k as i64),
+        Some(Instr::P(k)) => (1, k as i64),
+        Some(Instr::Const(c)) => (BASE_CONST, c.to_bits() as i64),
+        Some(_) => (BASE_TIME, 0),
+        None => (2, home[r as usize] as i64),
+    };
+    CopySrc { base, index }
+}
+
+/// Runs of outputs `(start, len, count)` that repeat with period `len`:
+/// each position of the period copies from the same array (or the same
+/// constant) with source and output indices stepping by constants.
+fn copy_runs(srcs: &[CopySrc], outs: &[usize]) -> Vec<(usize, usize, usize)> {
+    let n = srcs.len();
+    let step = |k: usize, len: usize| -> Option<(i64, i64)> {
+        let (a, c) = (srcs[k], srcs[k + len]);
+        let same_source = a.base == c.base && (a.base < BASE_CONST || a.index == c.index);
+        same_source.then(|| (c.index - a.index, outs[k + len] as i64 - outs[k] as i64))
+    };
+    let mut runs = Vec::new();
+    let mut s = 0;
+    while s < n {
+        let mut best: Option<(usize, usize)> = None;
+        for len in 1..=COPY_BODY.min((n - s) / 2) {
+            let mut k = 0;
+            while s + k + len < n {
+                match step(s + k, len) {
+                    Some(d) if k < len || step(s + k - len, len) == Some(d) => k += 1,
+                    _ => break,
+                }
+            }
+            let count = k / len + 1;
+            if count >= 2
+                && len * count >= MIN_COPIED
+                && best.is_none_or(|(l, c)| len * count > l * c)
+            {
+                best = Some((len, count));
+            }
+        }
+        match best {
+            Some((len, count)) => {
+                runs.push((s, len, count));
+                s += len * count;
+            }
+            None => s += 1,
+        }
+    }
+    runs
 }
 
 fn float_cc(op: RelOp) -> FloatCC {
@@ -1463,6 +1630,85 @@ mod tests {
             with_loops * 4 >= cases * 3,
             "{with_loops} of {cases} cell tapes were rolled into loops: repeated cells are what loops are for"
         );
+    }
+
+    /// Outputs the main part does not compute, in repeated runs (a linear
+    /// model's Jacobian: parameter arithmetic, constants, states, time):
+    /// copied by loops, with the interpreter's values, whatever the run's
+    /// period and length (remainders of the unrolled body included).
+    #[test]
+    fn copy_loops_give_the_interpreters_outputs() {
+        let mut rng = Lcg(0x853c_49e6_748f_ea9b);
+        for case in 0..30 {
+            let mut pool = Pool::new();
+            let cells = 70 + rng.below(90) as u32;
+            let period = 1 + rng.below(5);
+            let kinds: Vec<usize> = (0..period).map(|_| rng.below(5)).collect();
+            let mut roots = Vec::new();
+            for c in 0..cells {
+                for (j, &k) in kinds.iter().enumerate() {
+                    let i = c * period as u32 + j as u32;
+                    roots.push(match k {
+                        0 => {
+                            let a = pool.param(i);
+                            let b = pool.param(i + 1);
+                            pool.bin(BinOp::Div, a, b)
+                        }
+                        1 => pool.num(1.5),
+                        2 => pool.var(i),
+                        3 => pool.time(),
+                        _ => pool.param(i),
+                    });
+                }
+            }
+            // a few outputs out of the pattern, before and after it
+            for _ in 0..rng.below(4) {
+                let at = [0, 1, roots.len()][rng.below(3)];
+                roots.insert(at, pool.num(-2.0));
+            }
+            let n = cells as usize * period + 2;
+            let load = |l: Leaf| match l {
+                Leaf::Var(i) => Some(Load::Y(i)),
+                Leaf::Param(i) => Some(Load::P(i)),
+                Leaf::Time => Some(Load::Time),
+                Leaf::Der(_) => None,
+            };
+            let events = HashMap::new();
+            let tape = TapeBuilder::new(&pool, &load, &events)
+                .compile(&roots)
+                .unwrap();
+            let native = tape.clone();
+            let before = super::COPY_LOOPS_MADE.with(|c| c.get());
+            if !native.compile_native() {
+                assert!(
+                    !crate::tape::native::enabled(),
+                    "only KIRCHHOFF_NO_JIT=1 refuses"
+                );
+                return;
+            }
+            assert!(
+                super::COPY_LOOPS_MADE.with(|c| c.get()) > before,
+                "case {case}: {} outputs in runs of period {period} are copied by a loop",
+                roots.len()
+            );
+            let y: Vec<f64> = (0..n).map(|_| rng.value()).collect();
+            let p: Vec<f64> = (0..n).map(|_| rng.value()).collect();
+            let t = rng.value();
+            let mut ri = vec![f64::NAN; tape.n_registers()];
+            let mut rn = ri.clone();
+            let (mut oi, mut on) = (vec![0.0; roots.len()], vec![f64::NAN; roots.len()]);
+            tape.prepare_interpreted(&p, &mut ri);
+            tape.interpret(t, &y, &p, None, &mut ri, &mut oi);
+            native.eval(t, &y, &p, None, &mut rn, &mut on);
+            for k in 0..roots.len() {
+                assert!(
+                    same(oi[k], on[k]),
+                    "case {case} output {k}: interpreter {} native {} — a copy moves the value unchanged",
+                    oi[k],
+                    on[k]
+                );
+            }
+        }
     }
 
     /// Slices shorter than the code needs fall back to the interpreter

@@ -174,6 +174,12 @@ impl<'a> TapeBuilder<'a> {
         let mut reg: HashMap<ExprId, u32> = HashMap::with_capacity(order.len());
         let mut constant: Vec<bool> = Vec::with_capacity(order.len());
         let (mut pre, mut main) = (Vec::new(), Vec::new());
+        // x / c with c constant for the run becomes x · (1/c), the reciprocal
+        // made once in the prelude: a multiplication costs a fifth of a
+        // division, and brake models divide by masses, volumes and areas on
+        // every call (within 1 ulp of the quotient)
+        let mut reciprocal: HashMap<u32, u32> = HashMap::new();
+        let mut one: Option<u32> = None;
         for e in order {
             let (ins, is_const) = match self.pool.node(e) {
                 Node::Const(b) => (Instr::Const(f64::from_bits(b)), true),
@@ -187,6 +193,28 @@ impl<'a> TapeBuilder<'a> {
                     Load::Const(c) => (Instr::Const(c), true),
                 },
                 Node::Un(op, a) => (Instr::Un(op, reg[&a]), constant[reg[&a] as usize]),
+                Node::Bin(BinOp::Div, a, b)
+                    if constant[reg[&b] as usize] && !constant[reg[&a] as usize] =>
+                {
+                    let rb = reg[&b];
+                    let inv = match reciprocal.get(&rb) {
+                        Some(&inv) => inv,
+                        None => {
+                            let r1 = *one.get_or_insert_with(|| {
+                                let r = constant.len() as u32;
+                                constant.push(true);
+                                pre.push((r, Instr::Const(1.0)));
+                                r
+                            });
+                            let inv = constant.len() as u32;
+                            constant.push(true);
+                            pre.push((inv, Instr::Bin(BinOp::Div, r1, rb)));
+                            reciprocal.insert(rb, inv);
+                            inv
+                        }
+                    };
+                    (Instr::Bin(BinOp::Mul, reg[&a], inv), false)
+                }
                 Node::Bin(op, a, b) => (
                     Instr::Bin(op, reg[&a], reg[&b]),
                     constant[reg[&a] as usize] && constant[reg[&b] as usize],
@@ -359,7 +387,9 @@ impl Tape {
     ) {
         debug_assert!(regs.len() >= self.n_regs);
         #[cfg(feature = "jit")]
-        if let Some(n) = self.native(self.main.len()) {
+        // the outputs' copies count as work: a tape that is all prelude (a
+        // linear model's Jacobian) is still worth compiling when called often
+        if let Some(n) = self.native(self.main.len() + self.outputs.len()) {
             if n.fits(y, p, modes, regs, out) {
                 #[cfg(test)]
                 native::NATIVE_CALLS
@@ -594,7 +624,7 @@ mod tests {
     }
 
     /// A tape runs interpreted until the interpreter has done 400 times its
-    /// length in work, then natively; tiny tapes and `KIRCHHOFF_NO_JIT=1`
+    /// length in work (instructions and output copies), then natively; tiny tapes and `KIRCHHOFF_NO_JIT=1`
     /// stay interpreted. The values never change.
     #[cfg(feature = "jit")]
     #[test]
@@ -617,7 +647,9 @@ mod tests {
         assert!(size >= native::MIN_INSTRUCTIONS, "long enough to compile");
         let mut regs = vec![0.0; tape.n_registers()];
         let (mut out, mut first) = ([0.0], None);
-        let calls = native::WORK_BEFORE_COMPILE as usize;
+        // a full evaluation is the prelude, the per-call part and the output copies
+        let per_call = size + tape.n_outputs();
+        let calls = (native::WORK_BEFORE_COMPILE as usize * size).div_ceil(per_call);
         for i in 0..calls + 1 {
             assert_eq!(
                 tape.is_native(),

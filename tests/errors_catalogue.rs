@@ -788,7 +788,32 @@ fn cli_flag_solver() {
             "foo",
         ],
         1,
-        &["--solver", "unknown method `foo`", "esdirk34, trbdf2, bdf"],
+        &[
+            "--solver",
+            "unknown method `foo`",
+            "esdirk34, trbdf2, bdf, tsit45",
+        ],
+    );
+}
+
+/// The explicit `--solver tsit45` on a model with algebraic unknowns (`CliError::Flag`): an
+/// explicit method has no Newton iteration to solve the algebraic equations with.
+#[test]
+fn cli_flag_solver_explicit() {
+    expect(
+        &[
+            "simulate",
+            "models/examples/quarter_brake.json",
+            "--solver",
+            "tsit45",
+        ],
+        1,
+        &[
+            "--solver",
+            "tsit45 is explicit",
+            "algebraic unknowns",
+            "esdirk34, trbdf2 or bdf",
+        ],
     );
 }
 
@@ -1431,6 +1456,7 @@ const ENTRIES: &[&str] = &[
     "flag_t_end",
     "flag_output_interval",
     "flag_solver",
+    "flag_solver_explicit",
     "flag_initial",
     "flag_vars",
     "flag_set_syntax",

@@ -34,7 +34,7 @@ pub struct SimulateArgs {
     /// given | equilibrium
     #[arg(long)]
     pub initial: Option<String>,
-    /// esdirk34 (default) | trbdf2 | bdf
+    /// esdirk34 (default) | trbdf2 | bdf | tsit45 (explicit, ODEs only)
     #[arg(long)]
     pub solver: Option<String>,
     /// Print solver statistics to standard error.
@@ -315,6 +315,20 @@ pub fn setup(model: &Model, dae: &Dae, args: &SimulateArgs) -> Result<Simulation
         })?,
         None => Method::Esdirk34,
     };
+    if method == Method::Tsit45 && dae.n_diff < dae.states.len() {
+        return Err(CliError::Flag {
+            flag: if args.solver.is_some() {
+                "--solver".into()
+            } else {
+                "experiment.solver".into()
+            },
+            message: format!(
+                "tsit45 is explicit and integrates ODEs only; this model has {} algebraic \
+                 unknowns: expected esdirk34, trbdf2 or bdf",
+                dae.states.len() - dae.n_diff
+            ),
+        });
+    }
     if let Some(init) = &args.initial {
         if !matches!(init.as_str(), "given" | "equilibrium") {
             return Err(CliError::Flag {

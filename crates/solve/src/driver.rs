@@ -123,6 +123,13 @@ fn validate<S: DaeSystem + ?Sized>(
             n_differential: nd,
         });
     }
+    if opts.method == Method::Tsit45 && nd < n {
+        return Err(SolveError::InvalidOption {
+            name: "method",
+            value: "tsit45".to_string(),
+            expected: "an implicit method (esdirk34, trbdf2, bdf): tsit45 is explicit and the system has algebraic states",
+        });
+    }
     if y0.len() != n {
         return Err(SolveError::InitialStateSize {
             expected: n,
@@ -339,6 +346,13 @@ where
                 let solver = problem
                     .tr_bdf2_solver::<M::LS>(state)
                     .map_err(setup_error)?;
+                drv.segment(solver)?
+            }
+            Method::Tsit45 => {
+                let order = Tableau::<f64>::tsit45().order();
+                let state: RkState<M::V> =
+                    drv.state(&problem, &y, t, h, order, &fired, crossing)?;
+                let solver = problem.tsit45_solver(state).map_err(setup_error)?;
                 drv.segment(solver)?
             }
             Method::Bdf => {

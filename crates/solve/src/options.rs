@@ -30,6 +30,9 @@ pub enum Method {
     /// Variable-order BDF (orders 1-5). Orders 3-5 are not A-stable; prefer it only for
     /// well-damped models.
     Bdf,
+    /// Tsitouras 5(4), explicit: no Jacobian, no LU, no Newton. Only for ODEs (no algebraic
+    /// states) whose fastest eigenvalue the step resolves anyway (|h·λ| below about 3.5).
+    Tsit45,
 }
 
 impl fmt::Display for Method {
@@ -38,6 +41,7 @@ impl fmt::Display for Method {
             Method::Esdirk34 => "esdirk34",
             Method::TrBdf2 => "trbdf2",
             Method::Bdf => "bdf",
+            Method::Tsit45 => "tsit45",
         })
     }
 }
@@ -60,10 +64,11 @@ impl FromStr for Method {
             "esdirk34" => Ok(Method::Esdirk34),
             "trbdf2" | "tr-bdf2" | "tr_bdf2" => Ok(Method::TrBdf2),
             "bdf" => Ok(Method::Bdf),
+            "tsit45" => Ok(Method::Tsit45),
             _ => Err(ParseOptionError {
                 kind: "method",
                 input: s.to_string(),
-                expected: "esdirk34, trbdf2, bdf",
+                expected: "esdirk34, trbdf2, bdf, tsit45",
             }),
         }
     }

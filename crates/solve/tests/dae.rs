@@ -271,3 +271,18 @@ fn algebraic_unknown_jumps_consistently_when_the_constraint_switches() {
         assert!(err < 1e-6, "{method}: switched DAE error {err:e}");
     }
 }
+
+#[test]
+fn the_explicit_method_refuses_algebraic_states() {
+    let opts = SolverOptions {
+        method: Method::Tsit45,
+        t_end: 1.0,
+        ..Default::default()
+    };
+    match simulate(&Decay { k: 2.0 }, vec![1.0, 2.0], &opts) {
+        Err(SolveError::InvalidOption { name, value, .. }) => {
+            assert_eq!((name, value.as_str()), ("method", "tsit45"));
+        }
+        other => panic!("tsit45 on a DAE must be refused: {other:?}"),
+    }
+}

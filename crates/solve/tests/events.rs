@@ -6,7 +6,12 @@ use kirchhoff_solve::{
     simulate, DaeSystem, EventError, LinearAlgebra, Method, SolveError, SolverOptions,
 };
 
-const METHODS: [Method; 3] = [Method::Esdirk34, Method::TrBdf2, Method::Bdf];
+const METHODS: [Method; 4] = [
+    Method::Esdirk34,
+    Method::TrBdf2,
+    Method::Bdf,
+    Method::Tsit45,
+];
 
 /// A 1 Hz spring-mass (unit mass) hit by a unit force step at t = 0.5, applied by switching a
 /// discrete mode at the time event.

@@ -6,7 +6,12 @@ mod common;
 use common::{oscillator, oscillator_exact};
 use kirchhoff_solve::{simulate, LinearAlgebra, Method, SolverOptions};
 
-const METHODS: [Method; 3] = [Method::Esdirk34, Method::TrBdf2, Method::Bdf];
+const METHODS: [Method; 4] = [
+    Method::Esdirk34,
+    Method::TrBdf2,
+    Method::Bdf,
+    Method::Tsit45,
+];
 const BACKENDS: [LinearAlgebra; 2] = [LinearAlgebra::Dense, LinearAlgebra::Sparse];
 
 fn options(method: Method, linear_algebra: LinearAlgebra) -> SolverOptions {

@@ -16,6 +16,9 @@
 //! the Fig. 4 set (liu_squeal_fig4.json), with which the pressure-stiffened 240–290 Hz
 //! mode squeals and Figs. 1, 2, 4 and 5 come out close to the paper's numbers. Each
 //! assertion states the paper's value and, where the derivation departs, what it gives.
+//! The fitted variant liu_squeal_backing.json (rotor held laterally by a rigid backing plate,
+//! the one parameter the paper does not give at its limit) squeals by mode coupling with
+//! the paper's own Figs. 1–3 damping set; its tests are at the end of the file.
 
 use std::f64::consts::PI;
 use std::path::Path;
@@ -588,5 +591,224 @@ fn with_the_fig4_damping_set_the_pair_squeals_at_a_lower_aft_mu_as_in_fig_5() {
     assert!(
         (op - 0.20).abs() < 0.06,
         "Fig. 5: the pair's onset is near aft μ = 0.20, got {op:.3}"
+    );
+}
+
+/// The variant with the rotor held laterally by a rigid backing plate (x_r = 0; the paper
+/// gives no lateral stiffness for the rotor), Figs. 1–3 damping set.
+const BACKING: &str = "models/brakes/liu_squeal_backing.json";
+const PAIR_BACKING: &str = "models/brakes/liu_squeal_pair_backing.json";
+/// The damping set of the paper's Fig. 4 (Appendix), as parameter overrides [SI].
+fn fig4_damping() -> Vec<(&'static str, f64)> {
+    let c_rot = 100.0 * LBF * INCH; // lb·in/(rad/s) → N·m·s/rad
+    let c_lin = 100.0 * LBF / INCH; // lb/(in/s) → N·s/m
+    vec![
+        ("C_phir", c_rot),
+        ("C_phis", c_rot),
+        ("C_wk", c_rot),
+        ("C_xs", c_lin),
+        ("C_xr", c_lin),
+    ]
+}
+/// Every viscous damper of the single wheel set to zero, but the wheel keys' C_wk kept at
+/// 1e-3 N·m·s/rad (1e-4 of nominal): the massless wheel node needs it to stay a state.
+const UNDAMPED: [(&str, f64); 8] = [
+    ("C_phir", 0.0),
+    ("C_phis", 0.0),
+    ("C_wk", 1e-3),
+    ("C_xs", 0.0),
+    ("C_xr", 0.0),
+    ("C_theta", 0.0),
+    ("C_yax", 0.0),
+    ("C_phiax", 0.0),
+];
+/// The squeal band: the pressure-independent 135 and 182 Hz yaw/torsion modes stay below it.
+const SQUEAL_BAND: std::ops::Range<f64> = 200.0..400.0;
+
+/// Least stable root in the squeal band at pressure `psi` (equilibrium from the model start).
+fn squeal_root(dae: &mut Dae, psi: f64) -> (f64, f64) {
+    set(dae, &[("P", psi * PSI)]);
+    let y = equilibrium_from(dae, &dae.y0());
+    let ms: Vec<Mode> = oscillatory(dae, &y, &dae.p)
+        .into_iter()
+        .filter(|m| SQUEAL_BAND.contains(&m.freq_hz))
+        .collect();
+    least_stable(&ms)
+}
+
+#[test]
+fn with_a_rigid_backing_plate_fig_1_comes_out_with_the_papers_damping_set() {
+    // paper Fig. 1 (μ = 0.5, Figs. 1–3 damping): unstable from 10 psi, most unstable near
+    // 150 psi, stable above about 575 psi; 203/216/226/233/242/258/264/267 Hz at
+    // 25/50/75/100/150/300/400/500 psi
+    let pressures = [25.0, 50.0, 75.0, 100.0, 150.0, 300.0, 400.0, 500.0];
+    let paper = [203.0, 216.0, 226.0, 233.0, 242.0, 258.0, 264.0, 267.0];
+    let (_, mut dae) = load(BACKING, &[]);
+    let roots: Vec<(f64, f64)> = pressures
+        .iter()
+        .map(|&p| squeal_root(&mut dae, p))
+        .collect();
+    println!(
+        "rigid backing, Fig. 1 (P, Re, f): {:?}",
+        pressures.iter().zip(&roots).collect::<Vec<_>>()
+    );
+    assert!(
+        roots.iter().all(|(re, _)| *re > 0.0),
+        "Fig. 1: unstable from 25 to 500 psi: {roots:?}"
+    );
+    let worst = (0..pressures.len())
+        .max_by(|&a, &b| roots[a].0.total_cmp(&roots[b].0))
+        .unwrap();
+    assert!(
+        (100.0..=300.0).contains(&pressures[worst]),
+        "Fig. 1: most unstable near 150 psi (here 200 psi: the coalescence is widest where the stack and structure stiffnesses match), got {}",
+        pressures[worst]
+    );
+    assert!(
+        roots.windows(2).all(|w| w[1].1 > w[0].1),
+        "Fig. 1: the squeal frequency rises with pressure to 500 psi (stack stiffness ∝ √P): {roots:?}"
+    );
+    // one-sided: the derivation's coalescing modes are 10–19 % stiffer than the paper's
+    for ((_, f), fp) in roots.iter().zip(paper) {
+        assert!(
+            (1.0..1.2).contains(&(f / fp)),
+            "squeal frequency within 0 … +20 % of the paper's {fp} Hz, got {f:.1} Hz"
+        );
+    }
+    // the stability limit by bisection on the squeal band's least stable root
+    let (mut lo, mut hi) = (500.0, 800.0);
+    assert!(squeal_root(&mut dae, lo).0 > 0.0 && squeal_root(&mut dae, hi).0 < 0.0);
+    while hi - lo > 1.0 {
+        let mid = 0.5 * (lo + hi);
+        if squeal_root(&mut dae, mid).0 > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    println!("stability limit {lo:.0} psi (paper: about 575 psi)");
+    assert!(
+        (lo / 575.0 - 1.0).abs() < 0.10,
+        "Fig. 1: stable above about 575 psi (±10 %: the coalescence ends where the √P-stiffened lateral mode passes the torsion mode, so a few % in frequency shift it by twice that), got {lo:.0} psi"
+    );
+    for p in [700.0, 800.0, 1000.0] {
+        let (re, f) = least_stable(&pressure_scan_of(BACKING, &[p])[0].1);
+        assert!(
+            re < 0.0,
+            "Fig. 1: stable at {p} psi, got Re = {re} at {f} Hz"
+        );
+    }
+}
+
+#[test]
+fn the_squeal_is_mode_coupling_with_a_rigid_backing_plate_and_damping_induced_without() {
+    // paper §I: "does not require the use of brake-negative damping"; damping is not among
+    // its major parameters. With every damper removed, the rigid-backing model at 150 psi
+    // has a coalesced pair (same frequency, ±Re): binary flutter from the friction torque's
+    // stiffness coupling. The base model's soft backing (K_xr ≈ the stack stiffness) lets
+    // the rotor follow the stator, and without damping its roots sit on the axis.
+    let (_, mut rigid) = load(BACKING, &UNDAMPED);
+    let (_, mut soft) = load(SINGLE, &UNDAMPED);
+    let modes_at = |dae: &mut Dae| {
+        set(dae, &[("P", 150.0 * PSI)]);
+        let y = equilibrium_from(dae, &dae.y0());
+        oscillatory(dae, &y, &dae.p)
+    };
+    let mr = modes_at(&mut rigid);
+    let ms = modes_at(&mut soft);
+    let (re, f) = least_stable(&mr);
+    let mirror = mr
+        .iter()
+        .find(|m| (m.freq_hz - f).abs() < 0.5 && (m.re + re).abs() < 1e-3 * re)
+        .map(|m| m.re);
+    let (re_soft, f_soft) = least_stable(&ms);
+    println!("undamped, 150 psi: rigid backing Re = {re:.1} at {f:.1} Hz (mirror {mirror:?}); soft backing Re = {re_soft:.2e} at {f_soft:.1} Hz");
+    assert!(
+        re > 100.0 && mirror.is_some(),
+        "rigid backing: a coalesced pair λ = ±{re:.1} + i·2π·{f:.1} without any damping"
+    );
+    assert!(
+        re_soft < 1.0,
+        "soft backing (base model): no flutter without damping at 150 psi, got Re = {re_soft}"
+    );
+}
+
+#[test]
+fn with_a_rigid_backing_plate_the_root_loci_cross_near_the_papers_mu() {
+    // paper Figs. 2–3 (operating point at μ = 0.5, μ varied in the linear equations):
+    // marginally stable at μ ≈ 0.3 (text: 0.33) at 400 psi, slightly below 0.7 at 800 psi
+    let mus: Vec<f64> = (1..=50).map(|k| 0.02 * k as f64).collect();
+    let band = |rel: &str, psi: f64| {
+        let (_, mut dae) = load(rel, &[("P", psi * PSI)]);
+        let y = equilibrium_from(&dae, &dae.y0());
+        mus.iter()
+            .map(|&mu| {
+                set(&mut dae, &[("mu", mu)]);
+                let ms: Vec<Mode> = oscillatory(&dae, &y, &dae.p)
+                    .into_iter()
+                    .filter(|m| SQUEAL_BAND.contains(&m.freq_hz))
+                    .collect();
+                least_stable(&ms).0
+            })
+            .collect::<Vec<f64>>()
+    };
+    let (c400, c800) = (
+        onset(&mus, &band(BACKING, 400.0)).expect("crossing at 400 psi"),
+        onset(&mus, &band(BACKING, 800.0)).expect("crossing at 800 psi"),
+    );
+    println!("rigid backing, root-locus onsets: 400 psi μ = {c400:.3}, 800 psi μ = {c800:.3}");
+    assert!(
+        (c400 - 0.33).abs() < 0.1,
+        "Fig. 2: marginally stable at μ ≈ 0.3–0.33 at 400 psi (±0.1), got {c400:.3}"
+    );
+    assert!(
+        (0.62..0.72).contains(&c800),
+        "Fig. 3: marginally stable slightly below μ = 0.7 at 800 psi, got {c800:.3}"
+    );
+}
+
+#[test]
+fn with_a_rigid_backing_plate_torsional_stiffness_destabilises_as_in_fig_4() {
+    // paper Fig. 4 (200 psi, μ = 0.7, Fig. 4 damping set): more unstable above the nominal
+    // 50e6 lb·in/rad, less below; neutral at about 20e6. The variant keeps the trend but its
+    // neutral point is lower (its coalescence is wider than the paper's at 200 psi).
+    let mut over = fig4_damping();
+    over.push(("P", 200.0 * PSI));
+    over.push(("mu", 0.7));
+    let (_, mut dae) = load(BACKING, &over);
+    let k_theta = [5e6, 10e6, 20e6, 50e6, 100e6];
+    let re: Vec<f64> = k_theta
+        .iter()
+        .map(|&k| {
+            set(&mut dae, &[("K_theta", k * LBF * INCH)]);
+            let y = equilibrium_from(&dae, &dae.y0());
+            least_stable(&oscillatory(&dae, &y, &dae.p)).0
+        })
+        .collect();
+    println!("rigid backing, Fig. 4: K_theta = {k_theta:?}, Re = {re:.1?}");
+    assert!(
+        re.windows(2).all(|w| w[1] > w[0]),
+        "Fig. 4: the squeal root moves right as K_θ grows: {re:?}"
+    );
+    assert!(
+        re[0] < 0.0 && re[3] > 0.0,
+        "Fig. 4: stable at a tenth of the nominal K_θ, unstable at the nominal 50e6: {re:?}"
+    );
+}
+
+#[test]
+fn with_rigid_backing_plates_the_fore_aft_pair_is_less_stable_than_one_wheel() {
+    // paper Fig. 5 / conclusions: the pair is more unstable than the single brake. At 400 psi
+    // with the forward brake at μ = 0.5 the variant's pair is unstable for every aft μ (the
+    // forward brake squeals by itself there, as the paper's single wheel does per Fig. 2), so
+    // the paper's onset near aft μ = 0.20 is not reproduced; its least stable root is right of
+    // the single wheel's at the same μ.
+    let mus = [0.1, 0.2, 0.3, 0.4];
+    let single = root_locus(BACKING, 400.0, "mu", &mus);
+    let pair = root_locus(PAIR_BACKING, 400.0, "mu_aft", &mus);
+    println!("rigid backing, 400 psi: single {single:.1?}, pair (forward μ = 0.5) {pair:.1?}");
+    assert!(
+        pair.iter().zip(&single).all(|(p, s)| p > s),
+        "the pair's least stable root is right of the single wheel's: pair {pair:?}, single {single:?}"
     );
 }

@@ -978,34 +978,12 @@ fn emit(
                         want(3, o1 as i64 - o0 as i64);
                     }
                 }
-                let header = b.create_block();
-                let exit = b.create_block();
-                b.append_block_param(header, ptr);
-                for _ in &ptrs {
-                    b.append_block_param(header, ptr);
-                }
-                for _ in &carried {
-                    b.append_block_param(header, types::F64);
-                }
-                let mut init: Vec<BlockArg> = vec![b.ins().iconst(ptr, 0).into()];
-                init.extend(ptrs.iter().map(|&(base, _)| BlockArg::from(bases[base])));
+                let mut first = Vec::with_capacity(carried.len());
                 for &slot in &carried {
-                    let v = get!(list[start + slot - len].0);
-                    init.push(v.into());
+                    first.push(get!(list[start + slot - len].0));
                 }
-                b.ins().jump(header, &init);
-                b.switch_to_block(header);
-                let hp = b.block_params(header).to_vec();
-                let at = |base: usize, step: i64| -> Value {
-                    if step == 0 {
-                        bases[base]
-                    } else {
-                        hp[1 + ptrs
-                            .iter()
-                            .position(|&q| q == (base, step))
-                            .expect("collected")]
-                    }
-                };
+                let lp = Loop::open(&mut b, ptr, bases, ptrs, &first);
+                let at = |base: usize, step: i64| lp.at(base, step);
                 let mut local: Vec<Option<Value>> = vec![None; len];
                 for j in 0..len {
                     let ((r0, a), (r1, c)) = pair(j);
@@ -1043,8 +1021,8 @@ fn emit(
                             }
                             (Src::Main(p0), _) => {
                                 let slot = p0 + len - start;
-                                hp[1 + ptrs.len()
-                                    + carried.iter().position(|&s| s == slot).expect("collected")]
+                                let k = carried.iter().position(|&s| s == slot);
+                                lp.carried(k.expect("collected"))
                             }
                             _ => get!(x),
                         };
@@ -1064,23 +1042,11 @@ fn emit(
                             .store(rw, v, at(3, o1 as i64 - o0 as i64), 8 * o0 as i32);
                     }
                 }
-                let next_k = b.ins().iadd_imm(hp[0], 1);
-                let mut next: Vec<BlockArg> = vec![next_k.into()];
-                for (q, &(_, step)) in ptrs.iter().enumerate() {
-                    next.push(b.ins().iadd_imm(hp[1 + q], 8 * step).into());
-                }
-                for &slot in &carried {
-                    next.push(local[slot].expect("a computed value").into());
-                }
-                let more = b.ins().icmp_imm(
-                    cranelift_codegen::ir::condcodes::IntCC::UnsignedLessThan,
-                    next_k,
-                    count as i64,
-                );
-                b.ins().brif(more, header, &next, exit, &[]);
-                b.seal_block(header);
-                b.switch_to_block(exit);
-                b.seal_block(exit);
+                let next: Vec<Value> = carried
+                    .iter()
+                    .map(|&slot| local[slot].expect("a computed value"))
+                    .collect();
+                lp.close(&mut b, &next, count);
             }
         }
     }
@@ -1123,27 +1089,8 @@ fn emit(
                 }
             }
         }
-        let header = b.create_block();
-        let exit = b.create_block();
-        b.append_block_param(header, ptr);
-        for _ in &ptrs {
-            b.append_block_param(header, ptr);
-        }
-        let mut init: Vec<BlockArg> = vec![b.ins().iconst(ptr, 0).into()];
-        init.extend(ptrs.iter().map(|&(base, _)| BlockArg::from(bases[base])));
-        b.ins().jump(header, &init);
-        b.switch_to_block(header);
-        let hp = b.block_params(header).to_vec();
-        let at = |base: usize, step: i64| -> Value {
-            if step == 0 {
-                bases[base]
-            } else {
-                hp[1 + ptrs
-                    .iter()
-                    .position(|&q| q == (base, step))
-                    .expect("collected")]
-            }
-        };
+        let lp = Loop::open(&mut b, ptr, bases, ptrs, &[]);
+        let at = |base: usize, step: i64| lp.at(base, step);
         for u in 0..unroll {
             for j in 0..len {
                 let (ss, so) = step_of(j);
@@ -1161,20 +1108,7 @@ fn emit(
                 b.ins().store(rw, v, at(3, so * unroll as i64), off as i32);
             }
         }
-        let next_k = b.ins().iadd_imm(hp[0], 1);
-        let mut args: Vec<BlockArg> = vec![next_k.into()];
-        for (q, &(_, step)) in ptrs.iter().enumerate() {
-            args.push(b.ins().iadd_imm(hp[1 + q], 8 * step).into());
-        }
-        let more = b.ins().icmp_imm(
-            cranelift_codegen::ir::condcodes::IntCC::UnsignedLessThan,
-            next_k,
-            iters as i64,
-        );
-        b.ins().brif(more, header, &args, exit, &[]);
-        b.seal_block(header);
-        b.switch_to_block(exit);
-        b.seal_block(exit);
+        lp.close(&mut b, &[], iters);
         next = start + iters * unroll * len;
         for &(i, r) in &role.outputs[next..start + len * count] {
             let v = get!(r);
@@ -1255,6 +1189,87 @@ fn copy_runs(srcs: &[CopySrc], outs: &[usize]) -> Vec<(usize, usize, usize)> {
         }
     }
     runs
+}
+
+/// A counted loop being emitted: its header block's parameters are the
+/// repetition counter, one pointer per (array, index step per repetition)
+/// and the values carried from one repetition to the next.
+struct Loop {
+    header: cranelift_codegen::ir::Block,
+    exit: cranelift_codegen::ir::Block,
+    bases: [Value; 4],
+    ptrs: Vec<(usize, i64)>,
+    params: Vec<Value>,
+}
+
+impl Loop {
+    /// Jump into a new loop block (pointers start at `bases` = y, p, regs,
+    /// out; carried values at `first`) and continue emitting in it.
+    fn open(
+        b: &mut FunctionBuilder,
+        ptr: types::Type,
+        bases: [Value; 4],
+        ptrs: Vec<(usize, i64)>,
+        first: &[Value],
+    ) -> Loop {
+        let header = b.create_block();
+        let exit = b.create_block();
+        b.append_block_param(header, ptr);
+        for _ in &ptrs {
+            b.append_block_param(header, ptr);
+        }
+        for _ in first {
+            b.append_block_param(header, types::F64);
+        }
+        let mut init: Vec<BlockArg> = vec![b.ins().iconst(ptr, 0).into()];
+        init.extend(ptrs.iter().map(|&(base, _)| BlockArg::from(bases[base])));
+        init.extend(first.iter().map(|&v| BlockArg::from(v)));
+        b.ins().jump(header, &init);
+        b.switch_to_block(header);
+        let params = b.block_params(header).to_vec();
+        Loop {
+            header,
+            exit,
+            bases,
+            ptrs,
+            params,
+        }
+    }
+
+    /// The pointer into array `base` stepping `step` elements per repetition.
+    fn at(&self, base: usize, step: i64) -> Value {
+        if step == 0 {
+            self.bases[base]
+        } else {
+            let q = self.ptrs.iter().position(|&q| q == (base, step));
+            self.params[1 + q.expect("pointer collected before the loop")]
+        }
+    }
+
+    /// The `k`-th value carried from the repetition before.
+    fn carried(&self, k: usize) -> Value {
+        self.params[1 + self.ptrs.len() + k]
+    }
+
+    /// Advance the counter and the pointers, carry `next`, repeat while
+    /// fewer than `count` repetitions are done, and continue after the loop.
+    fn close(self, b: &mut FunctionBuilder, next: &[Value], count: usize) {
+        let k = b.ins().iadd_imm(self.params[0], 1);
+        let mut args: Vec<BlockArg> = vec![k.into()];
+        for (q, &(_, step)) in self.ptrs.iter().enumerate() {
+            args.push(b.ins().iadd_imm(self.params[1 + q], 8 * step).into());
+        }
+        args.extend(next.iter().map(|&v| BlockArg::from(v)));
+        let more = b.ins().icmp_imm(
+            cranelift_codegen::ir::condcodes::IntCC::UnsignedLessThan,
+            k,
+            count as i64,
+        );
+        b.ins().brif(more, self.header, &args, self.exit, &[]);
+        b.seal_block(self.header);
+        b.switch_to_block(self.exit);
+        b.seal_block(self.exit);
+    }
 }
 
 fn float_cc(op: RelOp) -> FloatCC {
@@ -1474,6 +1489,19 @@ mod tests {
         }
     }
 
+    /// A tape of `roots` without events: variables, parameters and time loaded as they are.
+    fn tape_of(pool: &Pool, roots: &[ExprId]) -> crate::tape::Tape {
+        let load = |l: Leaf| match l {
+            Leaf::Var(i) => Some(Load::Y(i)),
+            Leaf::Param(i) => Some(Load::P(i)),
+            Leaf::Time => Some(Load::Time),
+            Leaf::Der(_) => None,
+        };
+        TapeBuilder::new(pool, &load, &HashMap::new())
+            .compile(roots)
+            .unwrap()
+    }
+
     /// Tapes made of repeated cells (a chain's links, a line's segments):
     /// each cell a random program over its own values, the cell before,
     /// shifted leaves and parameters, and values shared by all cells. The
@@ -1571,16 +1599,7 @@ mod tests {
                 before = own;
             }
             roots.push(before[0]);
-            let load = |l: Leaf| match l {
-                Leaf::Var(i) => Some(Load::Y(i)),
-                Leaf::Param(i) => Some(Load::P(i)),
-                Leaf::Time => Some(Load::Time),
-                Leaf::Der(_) => None,
-            };
-            let events = HashMap::new();
-            let tape = TapeBuilder::new(&pool, &load, &events)
-                .compile(&roots)
-                .unwrap();
+            let tape = tape_of(&pool, &roots);
             TEST_CHUNK.store(
                 [CHUNK, 5, 16][case % 3],
                 std::sync::atomic::Ordering::Relaxed,
@@ -1667,16 +1686,7 @@ mod tests {
                 roots.insert(at, pool.num(-2.0));
             }
             let n = cells as usize * period + 2;
-            let load = |l: Leaf| match l {
-                Leaf::Var(i) => Some(Load::Y(i)),
-                Leaf::Param(i) => Some(Load::P(i)),
-                Leaf::Time => Some(Load::Time),
-                Leaf::Der(_) => None,
-            };
-            let events = HashMap::new();
-            let tape = TapeBuilder::new(&pool, &load, &events)
-                .compile(&roots)
-                .unwrap();
+            let tape = tape_of(&pool, &roots);
             let native = tape.clone();
             let before = super::COPY_LOOPS_MADE.with(|c| c.get());
             if !native.compile_native() {

@@ -1,5 +1,6 @@
 //! The fuzzing entry point: arbitrary bytes through the whole front half of
-//! the pipeline (parse → validate → flatten → one residual evaluation).
+//! the pipeline (parse → validate → flatten → one residual and Jacobian
+//! evaluation, interpreted and as native code).
 //!
 //! The cargo-fuzz target in `fuzz/` and the regression test
 //! `tests/fuzz_regressions.rs` both call [`run`], so every input the fuzzer
@@ -42,8 +43,15 @@ impl From<CliError> for FuzzError {
 const ORIGIN: &str = "fuzz-input/netlist.json";
 
 /// Parse, validate and flatten `data` as a netlist, then evaluate the
-/// residual `F(0, y0, p)` once with the relations taken as they stand at the
-/// start.
+/// residual `F(0, y0, p)` and its Jacobian with the relations taken as they
+/// stand at the start: by the interpreter, then by the tapes' native code,
+/// which must give the same values.
+///
+/// # Panics
+///
+/// When native code and interpreter disagree: a compiler bug the fuzzer is
+/// meant to find (every operation of the native code is specified to give
+/// the interpreter's value bit for bit).
 pub fn run(data: &[u8]) -> Result<Outcome, FuzzError> {
     let text = std::str::from_utf8(data)?;
     let model = kirchhoff_netlist::load_str(text, Path::new(ORIGIN)).map_err(CliError::from)?;
@@ -56,6 +64,33 @@ pub fn run(data: &[u8]) -> Result<Outcome, FuzzError> {
     let modes = dae.relations_now(0.0, &y, &dae.p, &mut regs);
     let mut out = vec![0.0; dae.size()];
     dae.rhs(0.0, &y, &dae.p, Some(&modes), &mut regs, &mut out);
+    let mut jac = vec![0.0; dae.jac.len()];
+    dae.jacobian(0.0, &y, &dae.p, Some(&modes), &mut regs, &mut jac);
+    // tapes too short to compile stay interpreted and compare equal trivially
+    dae.compile_native();
+    {
+        let (mut out_n, mut jac_n) = (vec![0.0; out.len()], vec![0.0; jac.len()]);
+        dae.rhs(0.0, &y, &dae.p, Some(&modes), &mut regs, &mut out_n);
+        dae.jacobian(0.0, &y, &dae.p, Some(&modes), &mut regs, &mut jac_n);
+        // equal, or both NaN (a zero's sign from min/max is unspecified in Rust itself)
+        let same = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .position(|(x, z)| !(x == z || (x.is_nan() && z.is_nan())))
+        };
+        if let Some(i) = same(&out, &out_n) {
+            panic!(
+                "native code gives residual row {i} = {}, the interpreter {}",
+                out_n[i], out[i]
+            );
+        }
+        if let Some(k) = same(&jac, &jac_n) {
+            panic!(
+                "native code gives Jacobian entry {k} = {}, the interpreter {}",
+                jac_n[k], jac[k]
+            );
+        }
+    }
     Ok(Outcome {
         unknowns: dae.size(),
         finite_rows: out.iter().filter(|v| v.is_finite()).count(),

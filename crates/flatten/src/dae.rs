@@ -473,6 +473,15 @@ impl Dae {
         .max()
         .unwrap_or(0)
     }
+    /// Compile the residual and Jacobian tapes to native code now (otherwise
+    /// they are compiled once enough interpreted calls have paid for it);
+    /// false when they stay interpreted (`KIRCHHOFF_NO_JIT=1`, no `jit`
+    /// feature, a host Cranelift does not support, or a tape too short).
+    pub fn compile_native(&self) -> bool {
+        let rhs = self.rhs_tape.compile_native();
+        let jac = self.jac_tape.compile_native();
+        rhs && jac
+    }
     /// The rows F(t, y, p); `p` is [`Dae::p`] or a copy whose discrete entries an event changed.
     pub fn rhs(
         &self,

@@ -1047,6 +1047,18 @@ mod annular_contact_tests {
     }
 
     #[test]
+    fn only_the_separating_law_fixes_n_theta_at_flattening() {
+        let reals = [("Ri", 0.5), ("Re", 1.2), ("K1", 1.0), ("n_theta", 16.0)];
+        let read = |law: &str| {
+            Isolated::with_text(&AnnularContact, &reals, &[("contact", law)])
+                .unwrap()
+                .params_read
+        };
+        assert_eq!(read("separating"), ["n_theta"]);
+        assert!(read("full").is_empty(), "the full-contact law is symbolic");
+    }
+
+    #[test]
     fn n_theta_must_be_a_whole_number_in_range() {
         let l = Law {
             ri: 0.1,

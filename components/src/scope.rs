@@ -243,6 +243,8 @@ pub struct Scope<'a> {
     discrete: Option<&'a mut DiscreteAllocator<'a>>,
     initial: Option<ExprId>,
     values: Option<&'a dyn Fn(u32) -> Option<f64>>,
+    /// The parameter leaves [`Scope::value`] has turned into numbers.
+    read: RefCell<Vec<u32>>,
     equations: Vec<Equation>,
     updates: Vec<Update>,
     reinits: Vec<Reinit>,
@@ -267,6 +269,7 @@ impl<'a> Scope<'a> {
             discrete: None,
             initial: None,
             values: None,
+            read: RefCell::new(Vec::new()),
             equations: Vec::new(),
             updates: Vec::new(),
             reinits: Vec::new(),
@@ -292,13 +295,20 @@ impl<'a> Scope<'a> {
     /// a constant, or an expression of parameters whose values are known.
     /// For components that need numbers to build their equations (an
     /// eigen-decomposition, translational.ModalDamping); what they compute
-    /// from it is fixed at flattening and does not follow a later `--set`.
+    /// from it is fixed at flattening and does not follow a later `--set`,
+    /// so every parameter leaf of an expression whose number is given is
+    /// recorded ([`Scope::params_read`]) and the flattener refuses overrides
+    /// of those parameters.
     pub fn value(&self, e: Ex<'a>) -> Option<f64> {
         let pool = self.pool.borrow();
         let mut known = true;
+        let mut leaves = Vec::new();
         let v = pool.eval(e.id, &mut |l| match l {
             kirchhoff_symbolic::Leaf::Param(i) => match self.values.and_then(|f| f(i)) {
-                Some(x) => x,
+                Some(x) => {
+                    leaves.push(i);
+                    x
+                }
                 None => {
                     known = false;
                     f64::NAN
@@ -309,7 +319,21 @@ impl<'a> Scope<'a> {
                 f64::NAN
             }
         });
-        (known && v.is_finite()).then_some(v)
+        let v = (known && v.is_finite()).then_some(v);
+        if v.is_some() {
+            self.read.borrow_mut().extend(leaves);
+        }
+        v
+    }
+
+    /// The parameters (indices of their `Param` leaves, ascending, each once)
+    /// whose numbers [`Scope::value`] has given so far: what the equations
+    /// were built from and a later parameter change cannot reach.
+    pub fn params_read(&self) -> Vec<u32> {
+        let mut r = self.read.borrow().clone();
+        r.sort_unstable();
+        r.dedup();
+        r
     }
 
     pub fn into_equations(self) -> Vec<Equation> {
@@ -541,5 +565,51 @@ impl<'a> Scope<'a> {
             param: param.to_string(),
             expected: expected.into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn value_records_the_parameters_it_turns_into_numbers() {
+        let pool = RefCell::new(Pool::new());
+        let (ports, vars, params) = (HashMap::new(), HashMap::new(), HashMap::new());
+        let mut alloc = |_: &str, _: Dimension, _: bool| 0u32;
+        // parameters 0, 1 and 3 have values; 2 has none (not known at flattening)
+        let known = |i: u32| [Some(2.0), Some(3.0), None, Some(5.0)][i as usize];
+        let s =
+            Scope::new(&pool, "c", &ports, &vars, &params, &mut alloc).with_param_values(&known);
+        let p = |i: u32| {
+            let id = pool.borrow_mut().param(i);
+            s.leaf(id)
+        };
+        assert!(s.params_read().is_empty());
+        assert_eq!(s.value(s.num(4.0)), Some(4.0));
+        assert!(s.params_read().is_empty(), "a constant reads no parameter");
+        assert_eq!(s.value(p(1) * p(0) + 1.0), Some(7.0));
+        assert_eq!(s.value(p(0) * p(0)), Some(4.0));
+        assert_eq!(s.params_read(), [0, 1], "each once, in index order");
+        // an expression with an unknown leaf gives no number and fixes nothing
+        assert_eq!(s.value(p(3) + p(2)), None);
+        assert_eq!(s.value(p(3) + s.time()), None);
+        assert_eq!(s.params_read(), [0, 1]);
+        // a non-finite result is no number either
+        assert_eq!(s.value(p(3) / (p(0) - 2.0)), None);
+        assert_eq!(s.params_read(), [0, 1]);
+        assert_eq!(s.value(p(3)), Some(5.0));
+        assert_eq!(s.params_read(), [0, 1, 3]);
+    }
+
+    #[test]
+    fn without_parameter_values_nothing_is_read() {
+        let pool = RefCell::new(Pool::new());
+        let (ports, vars, params) = (HashMap::new(), HashMap::new(), HashMap::new());
+        let mut alloc = |_: &str, _: Dimension, _: bool| 0u32;
+        let s = Scope::new(&pool, "c", &ports, &vars, &params, &mut alloc);
+        let id = pool.borrow_mut().param(0);
+        assert_eq!(s.value(s.leaf(id)), None);
+        assert!(s.params_read().is_empty());
     }
 }

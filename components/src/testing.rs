@@ -17,6 +17,9 @@ pub struct Isolated {
     pub param_names: Vec<String>,
     pub param_values: Vec<f64>,
     pub equations: Vec<ExprId>,
+    /// The parameters whose numbers the equations were built from
+    /// (`Scope::value`), by name: fixed once the component is instantiated.
+    pub params_read: Vec<String>,
 }
 
 impl Isolated {
@@ -247,7 +250,7 @@ impl Isolated {
             let id = (first_discrete + d.len() - 1) as u32;
             pool.borrow_mut().param(id)
         };
-        let equations = {
+        let (equations, read) = {
             let known = param_values.clone();
             let values = move |i: u32| known.get(i as usize).copied();
             let s = Scope::new(&pool, spec.type_name, &ports, &vars, &params, &mut alloc);
@@ -255,19 +258,26 @@ impl Isolated {
                 .with_discrete(&mut dalloc, initial)
                 .with_param_values(&values);
             comp.equations(&mut s)?;
-            s.into_parts().0.into_iter().map(|e| e.residual).collect()
+            let read = s.params_read();
+            let eqs: Vec<ExprId> = s.into_parts().0.into_iter().map(|e| e.residual).collect();
+            (eqs, read)
         };
         for (n, v) in discrete.into_inner() {
             param_names.push(n);
             param_values.push(v);
         }
         var_names.extend(extra.into_inner());
+        let params_read = read
+            .iter()
+            .map(|&i| param_names[i as usize].clone())
+            .collect();
         Ok(Self {
             pool: pool.into_inner(),
             var_names,
             param_names,
             param_values,
             equations,
+            params_read,
         })
     }
 

@@ -1259,6 +1259,35 @@ mod tests {
     }
 
     #[test]
+    fn modal_damping_builds_from_the_numbers_of_m_k_and_modes_but_keeps_the_ratios_symbolic() {
+        // M, K and the mode numbers are fixed at flattening (an override of them
+        // must be refused); ζ and the listed modes' ratios stay parameters
+        let m = vec![vec![2.0, 0.3], vec![0.3, 1.5]];
+        let k = vec![vec![3.0e4, -1.0e4], vec![-1.0e4, 2.5e4]];
+        let c = Isolated::with_lists(
+            &ModalDamping,
+            &[("n", 2.0), ("zeta", 0.05)],
+            &[
+                ("M", &m),
+                ("K", &k),
+                ("modes", &[vec![2.0]]),
+                ("zeta_modes", &[vec![0.2]]),
+            ],
+            &first(2),
+        )
+        .unwrap();
+        let mut expected: Vec<String> = ["M", "K"]
+            .iter()
+            .flat_map(|n| [(1, 1), (1, 2), (2, 1), (2, 2)].map(|(r, c)| format!("{n}[{r},{c}]")))
+            .collect();
+        expected.push("modes[1]".into());
+        let mut read = c.params_read.clone();
+        read.sort();
+        expected.sort();
+        assert_eq!(read, expected);
+    }
+
+    #[test]
     fn modal_damping_scalar_ratio_on_a_two_mass_chain_matches_the_closed_form() {
         // m1 = m2 = 1, k1 = k2 = 1 (ground–m1–m2): ω² = (3 ∓ √5)/2
         let m = vec![vec![1.0, 0.0], vec![0.0, 1.0]];

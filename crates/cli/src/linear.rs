@@ -347,6 +347,7 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                 message: "no such parameter; model parameters are `name`, component parameters `component.param`".into(),
             });
         }
+        dae.params.check_overridable(&format!("--param {n}"), n)?;
     }
     let names: Vec<String> = ranges.iter().map(|r| r.0.clone()).collect();
     // check the destination before the (long) computation, so that an
@@ -621,6 +622,8 @@ pub fn freqresp_command(args: FreqrespArgs) -> Result<(), CliError> {
         flag: format!("--input {}", args.input),
         message: "no such parameter; the input is a parameter such as a source's amplitude (`load.k`)".into(),
     })?;
+    dae.params
+        .check_overridable(&format!("--input {}", args.input), &args.input)?;
     if !dae.variables.contains_key(&args.output) {
         return Err(CliError::Flag {
             flag: format!("--output {}", args.output),
@@ -767,6 +770,7 @@ pub fn linearize_command(args: LinearizeArgs) -> Result<(), CliError> {
             flag: format!("--input {i}"),
             message: "no such parameter".into(),
         })?);
+        dae.params.check_overridable(&format!("--input {i}"), i)?;
     }
     for o in &args.outputs {
         if !dae.variables.contains_key(o) {

@@ -190,6 +190,8 @@ pub fn parse_overrides_for(dae: &Dae, set: &[String]) -> Result<Vec<(String, f64
                     },
                 ));
             };
+            // a number a component built its equations from cannot change any more
+            dae.params.check_overridable(&flag, n)?;
             if let Ok(x) = v.parse::<f64>() {
                 return Ok((n.to_string(), x));
             }

@@ -117,6 +117,9 @@ pub enum FlattenError {
         known: String,
     },
 
+    #[error("{flag}: `{name}` is fixed when the model is flattened (a component computed its equations from this number, and they would not follow a new value), so it cannot be overridden; change it in the netlist, or make a variant that `extends` the model and sets it")]
+    StructuralOverride { flag: String, name: String },
+
     #[error(
         "{path}: the model is unbalanced: {equations} equations for {unknowns} unknowns.{}{}",
         fmt_list(
@@ -196,6 +199,7 @@ impl FlattenError {
             | Unbalanced { path, .. }
             | Singular { path, .. }
             | Contradiction { path, .. } => Some(path.clone()),
+            StructuralOverride { flag, .. } => Some(flag.clone()),
             Netlist(e) => Some(e.path()),
             ParamEval { .. } => None,
         }

@@ -836,18 +836,23 @@ impl Ctx<'_> {
             let mut s = s
                 .with_discrete(&mut dalloc, initial)
                 .with_param_values(&values);
-            comp.equations(&mut s).map(|_| s.into_parts())
+            comp.equations(&mut s)
+                .map(|_| (s.params_read(), s.into_parts()))
         };
         self.params = table.into_inner();
         self.pool = pool.into_inner();
         for (n, d, st) in new_vars.into_inner() {
             self.new_var(n, d, ci, VarKind::Internal, st);
         }
-        let (eqs, updates, reinits) = result.map_err(|source| FlattenError::Component {
+        let (read, (eqs, updates, reinits)) = result.map_err(|source| FlattenError::Component {
             path: format!("{}.params.{}", inst.path, source.param),
             component: name.clone(),
             source,
         })?;
+        // what the component turned into numbers is fixed from here on
+        for i in read {
+            self.params.mark_structural(i);
+        }
         for r in reinits {
             if let kirchhoff_symbolic::Node::Leaf(kirchhoff_symbolic::Leaf::Param(p)) =
                 self.pool.node(r.pre)

@@ -30,6 +30,12 @@ pub struct ParamTable {
     pub discrete: Vec<bool>,
     /// The dimension each parameter is declared with, where known (for `--set` checks).
     pub dims: Vec<Option<kirchhoff_components::Dimension>>,
+    /// Whether a component built its equations from the parameter's number
+    /// (`Scope::value`: brake.AnnularContact's `n_theta`, the M and K that
+    /// translational.ModalDamping eigen-decomposes), directly or through a
+    /// parameter expression: its value is fixed when the model is flattened,
+    /// and an override of it is refused ([`FlattenError::StructuralOverride`]).
+    pub structural: Vec<bool>,
 }
 
 impl ParamTable {
@@ -41,7 +47,37 @@ impl ParamTable {
         self.paths.push(path);
         self.discrete.push(false);
         self.dims.push(None);
+        self.structural.push(false);
         id
+    }
+
+    /// Mark parameter `i` as fixed at flattening, and with it every parameter
+    /// its value is computed from (the names of its expression, recursively:
+    /// a component parameter `=N` makes the model parameter `N` structural).
+    pub fn mark_structural(&mut self, i: u32) {
+        let mut todo = vec![i];
+        while let Some(i) = todo.pop() {
+            let i = i as usize;
+            if i >= self.len() || self.structural[i] {
+                continue;
+            }
+            self.structural[i] = true;
+            if let ParamSource::Expr(e) = &self.sources[i] {
+                todo.extend(e.idents().iter().filter_map(|n| self.by_name.get(n)));
+            }
+        }
+    }
+
+    /// Refuse an override of a structural parameter: `flag` is where the user
+    /// asked for it (`--set m1`, `--param K.n_theta`).
+    pub fn check_overridable(&self, flag: &str, name: &str) -> Result<(), FlattenError> {
+        match self.by_name.get(name) {
+            Some(&i) if self.structural[i as usize] => Err(FlattenError::StructuralOverride {
+                flag: flag.to_string(),
+                name: name.to_string(),
+            }),
+            _ => Ok(()),
+        }
     }
 
     pub fn add_discrete(&mut self, name: String, start: f64, path: String) -> u32 {
@@ -58,10 +94,13 @@ impl ParamTable {
         self.names.is_empty()
     }
 
-    /// Replace the value of a parameter by name (`--set`).
+    /// Replace the value of a parameter by name (`--set`); a structural
+    /// parameter is refused, its new value would reach only the equations
+    /// that keep it symbolic.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), FlattenError> {
         match self.by_name.get(name) {
             Some(&i) => {
+                self.check_overridable(&format!("--set {name}"), name)?;
                 self.sources[i as usize] = ParamSource::Value(value);
                 Ok(())
             }
@@ -169,5 +208,98 @@ impl ParamTable {
         visiting[i] = false;
         values[i] = Some(v);
         Ok(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flatten(json: &str) -> crate::Dae {
+        let m = kirchhoff_netlist::load_str(json, std::path::Path::new("test.json")).unwrap();
+        crate::flatten(&m).unwrap()
+    }
+
+    fn structural(dae: &crate::Dae) -> Vec<&str> {
+        let t = &dae.params;
+        let mut s: Vec<&str> = (0..t.len())
+            .filter(|&i| t.structural[i])
+            .map(|i| t.names[i].as_str())
+            .collect();
+        s.sort();
+        s
+    }
+
+    const MODAL: &str = r#"{
+      "format": "kirchhoff/1", "name": "modal",
+      "parameters": { "m": "2 kg", "k": "1 kN/m", "k2": "=2*k", "z": 0.05 },
+      "components": {
+        "wall": { "type": "translational.Fixed" },
+        "spring": { "type": "translational.Spring", "params": { "k": "=k2/2" } },
+        "mass": { "type": "translational.Mass", "params": { "m": "=m" } },
+        "modal": { "type": "translational.ModalDamping",
+                   "params": { "n": 1, "M": [["=m"]], "K": [["=k2/2"]], "zeta": "=z" } }
+      },
+      "connections": [["wall.flange", "spring.a"], ["spring.b", "mass.a", "modal.p1"]]
+    }"#;
+
+    #[test]
+    fn flattening_records_what_modal_damping_read_and_the_parameters_behind_it() {
+        let dae = flatten(MODAL);
+        // M and K entries, and the model parameters their expressions name (k through k2);
+        // the ratio stays symbolic, and so do the mass and the spring themselves
+        assert_eq!(
+            structural(&dae),
+            ["k", "k2", "m", "modal.K[1,1]", "modal.M[1,1]"]
+        );
+    }
+
+    #[test]
+    fn a_structural_parameter_cannot_be_set_and_the_others_still_can() {
+        let mut dae = flatten(MODAL);
+        for name in ["m", "k", "modal.M[1,1]"] {
+            let e = dae.set_params(&[(name.into(), 3.0)]).unwrap_err();
+            match &e {
+                FlattenError::StructuralOverride { flag, name: n } => {
+                    assert_eq!(
+                        (flag.as_str(), n.as_str()),
+                        (format!("--set {name}").as_str(), name)
+                    );
+                }
+                other => panic!("{name}: {other}"),
+            }
+            assert!(
+                e.to_string().contains("fixed when the model is flattened"),
+                "{e}"
+            );
+        }
+        dae.set_params(&[("z".into(), 0.1), ("mass.m".into(), 3.0)])
+            .unwrap();
+        assert_eq!(dae.p[dae.params.by_name["z"] as usize], 0.1);
+    }
+
+    #[test]
+    fn marking_follows_expressions_to_every_parameter_they_name() {
+        let mut t = ParamTable::default();
+        let e = |s: &str| ParamSource::Expr(kirchhoff_netlist::parse_expr(s).unwrap());
+        t.add("a".into(), ParamSource::Value(1.0), "a".into());
+        t.add("b".into(), e("if(a > 0, 2*a, c)"), "b".into());
+        t.add("c".into(), ParamSource::Value(3.0), "c".into());
+        t.add("d".into(), e("b + 1"), "d".into());
+        t.add("x.n".into(), e("d"), "x.n".into());
+        t.add("free".into(), e("a + 1"), "free".into());
+        t.mark_structural(4);
+        assert_eq!(t.structural, [true, true, true, true, true, false]);
+        // marking again (a shared parameter read twice) is harmless
+        t.mark_structural(0);
+        assert_eq!(t.structural, [true, true, true, true, true, false]);
+        assert!(t.check_overridable("--param free", "free").is_ok());
+        assert!(t.set("free", 2.0).is_ok());
+        let e = t.check_overridable("--param c", "c").unwrap_err();
+        assert_eq!(e.path().as_deref(), Some("--param c"));
+        assert!(matches!(
+            t.set("a", 2.0),
+            Err(FlattenError::StructuralOverride { .. })
+        ));
     }
 }

@@ -690,6 +690,53 @@ fn flatten_unknown_override() {
     );
 }
 
+/// `--set` or `sweep --param` of a number fixed at flattening (`FlattenError::StructuralOverride`).
+#[test]
+fn flatten_structural_override() {
+    let f = "tests/fixtures/catalogue/structural_override.json";
+    let fixed = "is fixed when the model is flattened";
+    let how = "edit the netlist or make a variant that `extends` the model";
+    // `m` is named by ModalDamping's M, `modal.K[1,1]` is read itself
+    expect(
+        &["simulate", f, "--set", "m=4"],
+        1,
+        &["--set m:", "`m`", fixed, how],
+    );
+    expect(
+        &["modes", f, "--set", "modal.K[1,1]=2e3"],
+        1,
+        &["--set modal.K[1,1]:", fixed],
+    );
+    expect(
+        &["sweep", f, "--param", "k=1kN/m:2kN/m:3"],
+        1,
+        &["--param k:", "`k`", fixed, how],
+    );
+    expect(
+        &[
+            "freqresp", f, "--input", "m", "--output", "mass.x", "--freq", "1:10:3",
+        ],
+        1,
+        &["--input m:", fixed],
+    );
+    // the ratio is symbolic and stays free, as are the mass and spring themselves
+    for ok in ["modal.zeta=0.1", "mass.m=3", "spring.k=2e3"] {
+        expect(&["modes", f, "--set", ok], 0, &[]);
+    }
+    expect(&["sweep", f, "--param", "modal.zeta=0.01:0.1:2"], 0, &[]);
+    // the separating contact law places n_theta rays when it is flattened
+    expect(
+        &[
+            "simulate",
+            "models/brakes/chevillot_70dof_separating.json",
+            "--set",
+            "contact1.n_theta=8",
+        ],
+        1,
+        &["--set contact1.n_theta:", fixed],
+    );
+}
+
 /// Unbalanced model (`FlattenError::Unbalanced`).
 #[test]
 fn flatten_unbalanced() {
@@ -1422,6 +1469,7 @@ const ENTRIES: &[&str] = &[
     "init_not_state",
     "unknown_output",
     "unknown_override",
+    "structural_override",
     "unbalanced",
     "singular",
     "contradiction",
@@ -1673,6 +1721,7 @@ fn every_catalogue_fixture_has_an_entry() {
         "param_value.json",
         "parameter_cycle.json",
         "remove_unknown.json",
+        "structural_override.json",
         "reserved_name.json",
         "short_connection.json",
         "super_param_dimension.json",

@@ -117,7 +117,9 @@ pub enum FlattenError {
         known: String,
     },
 
-    #[error("{flag}: `{name}` is fixed when the model is flattened (a component computed its equations from this number, and they would not follow a new value), so it cannot be overridden; change it in the netlist, or make a variant that `extends` the model and sets it")]
+    /// An override (`--set`, `sweep --param`, an `--input`) of a parameter
+    /// whose number a component used to build its equations (`Scope::value`).
+    #[error("{flag}: `{name}` is fixed when the model is flattened: a component built its equations from its number, and they would not follow a new value; to change it, edit the netlist or make a variant that `extends` the model and sets it")]
     StructuralOverride { flag: String, name: String },
 
     #[error(

@@ -203,7 +203,7 @@ static ANNULAR_CONTACT: ComponentSpec = ComponentSpec {
             default: DefaultValue::Text("full"),
             doc: "`full`: permanent contact, closed forms (chevillot App. A); `separating`: the stress is cut where the faces part",
         },
-        real("n_theta", Dimension::NONE, Default(32.0), "angles of the ϑ quadrature of the `separating` law (an integer, 8…512)"),
+        real("n_theta", Dimension::NONE, Default(32.0), "angles of the ϑ quadrature of the `separating` law (an integer, 8…512; fixed when the model is flattened, `--set` and sweeps of it are refused)"),
     ],
     vars: &[
         var("d", Dimension::LENGTH, "mean compression stator_x − rotor_x − x_contact"),

@@ -925,8 +925,9 @@ static MODAL_DAMPING: ComponentSpec = ComponentSpec {
           point: springs, stiffness matrices and contact tangents, friction left out); the component adds \
           neither mass nor stiffness. The modes are computed numerically when the equations are generated \
           (Cholesky M = L·Lᵀ, symmetric eigen-decomposition of L⁻¹·K·L⁻ᵀ = V·Λ·Vᵀ, u = L·V; nalgebra): M and \
-          K are read as numbers at flattening — a later `--set` or sweep of their entries, or of model \
-          parameters they are written from, does not recompute the modes. ζ stays a live parameter (C is \
+          K are read as numbers at flattening, and a `--set` or sweep of their entries, or of model \
+          parameters they are written from, is refused (it could not recompute the modes; error \
+          `structural_override`). ζ stays a live parameter (C is \
           linear in ζ_i), so sweeps and `--set` of `zeta` are exact. Modes are numbered by ascending ω_i; \
           `zeta` is the ratio of every mode, `modes`/`zeta_modes` give listed modes their own (chevillot's \
           damping configurations, Appendix B): C = Σ_g ζ_g·C_g over the distinct ratios, C_g numeric, so \

@@ -203,7 +203,7 @@ static ANNULAR_CONTACT: ComponentSpec = ComponentSpec {
             default: DefaultValue::Text("full"),
             doc: "`full`: permanent contact, closed forms (chevillot App. A); `separating`: the stress is cut where the faces part",
         },
-        real("n_theta", Dimension::NONE, Default(32.0), "angles of the ϑ quadrature of the `separating` law (an integer, 8…512)"),
+        real("n_theta", Dimension::NONE, Default(32.0), "angles of the ϑ quadrature of the `separating` law (an integer, 8…512; fixed when the model is flattened, `--set` and sweeps of it are refused)"),
     ],
     vars: &[
         var("d", Dimension::LENGTH, "mean compression stator_x − rotor_x − x_contact"),
@@ -1044,6 +1044,18 @@ mod annular_contact_tests {
         )
         .unwrap();
         check_jacobian(&c);
+    }
+
+    #[test]
+    fn only_the_separating_law_fixes_n_theta_at_flattening() {
+        let reals = [("Ri", 0.5), ("Re", 1.2), ("K1", 1.0), ("n_theta", 16.0)];
+        let read = |law: &str| {
+            Isolated::with_text(&AnnularContact, &reals, &[("contact", law)])
+                .unwrap()
+                .params_read
+        };
+        assert_eq!(read("separating"), ["n_theta"]);
+        assert!(read("full").is_empty(), "the full-contact law is symbolic");
     }
 
     #[test]

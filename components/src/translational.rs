@@ -925,8 +925,9 @@ static MODAL_DAMPING: ComponentSpec = ComponentSpec {
           point: springs, stiffness matrices and contact tangents, friction left out); the component adds \
           neither mass nor stiffness. The modes are computed numerically when the equations are generated \
           (Cholesky M = L·Lᵀ, symmetric eigen-decomposition of L⁻¹·K·L⁻ᵀ = V·Λ·Vᵀ, u = L·V; nalgebra): M and \
-          K are read as numbers at flattening — a later `--set` or sweep of their entries, or of model \
-          parameters they are written from, does not recompute the modes. ζ stays a live parameter (C is \
+          K are read as numbers at flattening, and a `--set` or sweep of their entries, or of model \
+          parameters they are written from, is refused (it could not recompute the modes; error \
+          `structural_override`). ζ stays a live parameter (C is \
           linear in ζ_i), so sweeps and `--set` of `zeta` are exact. Modes are numbered by ascending ω_i; \
           `zeta` is the ratio of every mode, `modes`/`zeta_modes` give listed modes their own (chevillot's \
           damping configurations, Appendix B): C = Σ_g ζ_g·C_g over the distinct ratios, C_g numeric, so \
@@ -1256,6 +1257,35 @@ mod tests {
             );
         }
         check_jacobian(&c);
+    }
+
+    #[test]
+    fn modal_damping_builds_from_the_numbers_of_m_k_and_modes_but_keeps_the_ratios_symbolic() {
+        // M, K and the mode numbers are fixed at flattening (an override of them
+        // must be refused); ζ and the listed modes' ratios stay parameters
+        let m = vec![vec![2.0, 0.3], vec![0.3, 1.5]];
+        let k = vec![vec![3.0e4, -1.0e4], vec![-1.0e4, 2.5e4]];
+        let c = Isolated::with_lists(
+            &ModalDamping,
+            &[("n", 2.0), ("zeta", 0.05)],
+            &[
+                ("M", &m),
+                ("K", &k),
+                ("modes", &[vec![2.0]]),
+                ("zeta_modes", &[vec![0.2]]),
+            ],
+            &first(2),
+        )
+        .unwrap();
+        let mut expected: Vec<String> = ["M", "K"]
+            .iter()
+            .flat_map(|n| [(1, 1), (1, 2), (2, 1), (2, 2)].map(|(r, c)| format!("{n}[{r},{c}]")))
+            .collect();
+        expected.push("modes[1]".into());
+        let mut read = c.params_read.clone();
+        read.sort();
+        expected.sort();
+        assert_eq!(read, expected);
     }
 
     #[test]

@@ -117,6 +117,11 @@ pub enum FlattenError {
         known: String,
     },
 
+    /// An override (`--set`, `sweep --param`, an `--input`) of a parameter
+    /// whose number a component used to build its equations (`Scope::value`).
+    #[error("{flag}: `{name}` is fixed when the model is flattened: a component built its equations from its number, and they would not follow a new value; to change it, edit the netlist or make a variant that `extends` the model and sets it")]
+    StructuralOverride { flag: String, name: String },
+
     #[error(
         "{path}: the model is unbalanced: {equations} equations for {unknowns} unknowns.{}{}",
         fmt_list(
@@ -196,6 +201,7 @@ impl FlattenError {
             | Unbalanced { path, .. }
             | Singular { path, .. }
             | Contradiction { path, .. } => Some(path.clone()),
+            StructuralOverride { flag, .. } => Some(flag.clone()),
             Netlist(e) => Some(e.path()),
             ParamEval { .. } => None,
         }

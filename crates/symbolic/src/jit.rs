@@ -352,7 +352,12 @@ impl Layout<'_> {
         let (mut s, mut straight_from) = (0, 0);
         // the steps of each pair (k, k + len) of the current trial, and where each starts
         let (mut steps, mut at): (Vec<i64>, Vec<usize>) = (Vec::new(), Vec::new());
-        while s < n {
+        // a bound on the comparisons: a long repeated run that cannot be a
+        // loop (a value computed inside it that every repetition reads) is
+        // scanned again from each of its positions, which is quadratic; past
+        // the bound the rest stays straight code
+        let mut budget = 64 * n + 1_000_000;
+        while s < n && budget > 0 {
             let mut best: Option<(usize, usize)> = None;
             for len in 1..=MAX_BODY.min((n - s) / MIN_COUNT) {
                 if shape[s] != shape[s + len] {
@@ -361,7 +366,8 @@ impl Layout<'_> {
                 steps.clear();
                 at.clear();
                 let mut k = 0;
-                while s + k + len < n && shape[s + k] == shape[s + k + len] {
+                while s + k + len < n && shape[s + k] == shape[s + k + len] && budget > 0 {
+                    budget -= 1;
                     let from = steps.len();
                     at.push(from);
                     let ok = self.repeats(s + k, len, &mut steps)

@@ -877,7 +877,11 @@ fn child(args: &[String]) -> Value {
         }
         "evals" => child_evals(n),
         "flatten" => child_flatten(n),
-        "model" => child_model(&args[1], args.get(2).map(|s| s.as_str())),
+        "model" => child_model(
+            &args[1],
+            args.get(2).map(|s| s.as_str()),
+            args.get(3).map(|s| s.as_str()),
+        ),
         "map" => child_map(&args[1]),
         other => json!({"error": format!("unknown case {other}")}),
     };
@@ -1047,19 +1051,19 @@ fn child_flatten(n: usize) -> Value {
 }
 
 /// (b), (c): a shipped model through `kirchhoff simulate`'s path for `t_end`.
-fn child_model(file: &str, t_end: Option<&str>) -> Value {
+/// A shipped model to `t_end`, with the model's solver or `solver`.
+fn child_model(file: &str, t_end: Option<&str>, solver: Option<&str>) -> Value {
     let t0 = Instant::now();
     let path = PathBuf::from(file);
     let text = std::fs::read_to_string(&path).expect("model");
     let model = load_str(&text, &path).expect("load");
     let dae = flatten(&model).expect("flatten");
     let t1 = Instant::now();
-    let s = setup(
-        &model,
-        &dae,
-        &sim_args(&path, None, t_end.map(String::from)),
-    )
-    .expect("setup");
+    let args = SimulateArgs {
+        solver: solver.map(String::from),
+        ..sim_args(&path, None, t_end.map(String::from))
+    };
+    let s = setup(&model, &dae, &args).expect("setup");
     let r = run_simulation(&dae, &s).expect("simulate");
     let st = &r.stats;
     json!({"load_flatten_s": (t1 - t0).as_secs_f64(), "total_s": t0.elapsed().as_secs_f64(),
@@ -1688,21 +1692,26 @@ fn main() {
 
     // ---- (b) (c) shipped models
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // (file, title, solver: None = the model's own)
     let cases = [
         (
             "b",
             "models/brakes/liette_caliper.json",
             "(b) liette caliper, 3 s",
+            None,
         ),
         (
             "c",
             // the separating contact law: with the full-contact closed forms the whirl
             // grows without bound and leaves the law's validity by 0.06 s
             "models/brakes/chevillot_70dof_separating.json",
-            "(c) 70-DOF chevillot transient (separating contact), 3 s (target < 2 s)",
+            "(c) 70-DOF chevillot transient (separating contact), 3 s, tsit45 (target < 2 s)",
+            // the explicit method is the fastest and the most accurate set-up here
+            // (docs/performance.md, "(c): where the steps go")
+            Some("tsit45"),
         ),
     ];
-    for (key, file, title) in cases {
+    for (key, file, title, solver) in cases {
         if !o.want(key) {
             continue;
         }
@@ -1716,7 +1725,10 @@ fn main() {
                 "model".into(),
                 p.to_string_lossy().into_owned(),
                 "3 s".into(),
-            ],
+            ]
+            .into_iter()
+            .chain(solver.map(String::from))
+            .collect::<Vec<String>>(),
             Some(o.timeout),
         ) {
             Some(r) => {

@@ -119,8 +119,15 @@ impl SweepStart<'_> {
     /// point's equilibrium (used by `Continue` only).
     fn solve(&self, dae: &Dae, p: &[f64], prev: &[f64]) -> Result<(Vec<f64>, Vec<Mode>), String> {
         match *self {
+            // a retry from the start vector only when it is not where Newton just started
             SweepStart::Continue(y0) => point(dae, p, prev)
-                .or_else(|_| point(dae, p, y0))
+                .or_else(|e| {
+                    if prev == y0 {
+                        Err(e)
+                    } else {
+                        point(dae, p, y0)
+                    }
+                })
                 .map_err(|e| e.to_string()),
             SweepStart::State { t, state } => {
                 let (y_start, p_start) = state(p)?;
@@ -346,11 +353,7 @@ pub struct Hopf {
 /// Whether any mode is unstable at a parameter value, and the frequency of the least stable mode.
 fn unstable_at(dae: &Dae, name: &str, v: f64, start: SweepStart) -> Option<(bool, f64)> {
     let p = params_with(dae, &[name.to_string()], &[v]).ok()?;
-    let y0 = start.first(dae);
-    let (_, ms) = match start {
-        SweepStart::Continue(_) => point(dae, &p, &y0).ok()?,
-        SweepStart::State { .. } => start.solve(dae, &p, &y0).ok()?,
-    };
+    let (_, ms) = start.solve(dae, &p, &start.first(dae)).ok()?;
     let worst = ms.iter().max_by(|a, b| a.re.total_cmp(&b.re))?;
     Some((ms.iter().any(|m| !m.stable), worst.freq_hz))
 }

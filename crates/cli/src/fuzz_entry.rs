@@ -73,18 +73,18 @@ pub fn run(data: &[u8]) -> Result<Outcome, FuzzError> {
         dae.rhs(0.0, &y, &dae.p, Some(&modes), &mut regs, &mut out_n);
         dae.jacobian(0.0, &y, &dae.p, Some(&modes), &mut regs, &mut jac_n);
         // equal, or both NaN (a zero's sign from min/max is unspecified in Rust itself)
-        let same = |a: &[f64], b: &[f64]| {
+        let first_difference = |a: &[f64], b: &[f64]| {
             a.iter()
                 .zip(b)
                 .position(|(x, z)| !(x == z || (x.is_nan() && z.is_nan())))
         };
-        if let Some(i) = same(&out, &out_n) {
+        if let Some(i) = first_difference(&out, &out_n) {
             panic!(
                 "native code gives residual row {i} = {}, the interpreter {}",
                 out_n[i], out[i]
             );
         }
-        if let Some(k) = same(&jac, &jac_n) {
+        if let Some(k) = first_difference(&jac, &jac_n) {
             panic!(
                 "native code gives Jacobian entry {k} = {}, the interpreter {}",
                 jac_n[k], jac[k]

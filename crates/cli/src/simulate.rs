@@ -284,25 +284,23 @@ pub fn setup(model: &Model, dae: &Dae, args: &SimulateArgs) -> Result<Simulation
         .atol
         .or(ex.atol.as_ref().map(|v| v.value))
         .unwrap_or(1e-6);
-    if !(rtol > 0.0 && rtol < 1.0) {
-        let flag = if args.rtol.is_some() {
-            "--rtol".to_string()
+    // where a setting came from: the flag, or the model's experiment
+    let source = |given: bool, name: &str| {
+        if given {
+            format!("--{name}")
         } else {
-            "experiment.rtol".to_string()
-        };
+            format!("experiment.{name}")
+        }
+    };
+    if !(rtol > 0.0 && rtol < 1.0) {
         return Err(CliError::Flag {
-            flag,
+            flag: source(args.rtol.is_some(), "rtol"),
             message: format!("expected 0 < rtol < 1, got {rtol}"),
         });
     }
     if !(atol > 0.0 && atol.is_finite()) {
-        let flag = if args.atol.is_some() {
-            "--atol".to_string()
-        } else {
-            "experiment.atol".to_string()
-        };
         return Err(CliError::Flag {
-            flag,
+            flag: source(args.atol.is_some(), "atol"),
             message: format!("expected a positive atol, got {atol}"),
         });
     }
@@ -319,11 +317,7 @@ pub fn setup(model: &Model, dae: &Dae, args: &SimulateArgs) -> Result<Simulation
     };
     if method == Method::Tsit45 && dae.n_diff < dae.states.len() {
         return Err(CliError::Flag {
-            flag: if args.solver.is_some() {
-                "--solver".into()
-            } else {
-                "experiment.solver".into()
-            },
+            flag: source(args.solver.is_some(), "solver"),
             message: format!(
                 "tsit45 is explicit and integrates ODEs only; this model has {} algebraic \
                  unknowns: expected esdirk34, trbdf2 or bdf",

@@ -405,6 +405,14 @@ impl<'a> Scope<'a> {
         let id = self.pool.borrow_mut().num(v);
         self.ex(id)
     }
+    /// Sum of many terms, as a balanced tree ([`Pool::balanced_sum`]): for
+    /// long sums (a dense matrix row, a quadrature) it evaluates and
+    /// differentiates faster than a chain of `+`.
+    pub fn sum(&self, terms: &[Ex<'a>]) -> Ex<'a> {
+        let ids: Vec<ExprId> = terms.iter().map(|t| t.id).collect();
+        let id = self.pool.borrow_mut().balanced_sum(&ids);
+        self.ex(id)
+    }
     /// Simulation time.
     pub fn time(&self) -> Ex<'a> {
         let id = self.pool.borrow_mut().time();

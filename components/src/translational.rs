@@ -1041,16 +1041,22 @@ impl Component for ModalDamping {
             }
         }
         for (j, name) in names[..n].iter().enumerate() {
-            let mut force = s.num(0.0);
-            for (g, c) in cg.iter().enumerate() {
-                let mut row = s.num(0.0);
-                for (kk, &v) in dq.iter().enumerate() {
-                    if c[(j, kk)] != 0.0 {
-                        row = row + c[(j, kk)] * v;
-                    }
-                }
-                force = force + ratios[g] * row;
-            }
+            // balanced sums: a row of up to 128 terms evaluates with independent
+            // additions and differentiates along a path of ⌈log₂ n⌉ sums
+            let force_terms: Vec<Ex> = cg
+                .iter()
+                .zip(&ratios)
+                .map(|(c, &ratio)| {
+                    let row: Vec<Ex> = dq
+                        .iter()
+                        .enumerate()
+                        .filter(|&(kk, _)| c[(j, kk)] != 0.0)
+                        .map(|(kk, &v)| c[(j, kk)] * v)
+                        .collect();
+                    ratio * s.sum(&row)
+                })
+                .collect();
+            let force = s.sum(&force_terms);
             // reaction on the component: pj.Q = (C·q̇)_j = −F_j
             s.eq(s.through(name), force);
         }

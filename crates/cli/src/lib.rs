@@ -294,12 +294,13 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
 
 /// The text of `kirchhoff equations`.
 pub fn equations_text(dae: &Dae, raw_only: bool) -> String {
+    let raw = dae.printed_raw();
     let mut s = String::new();
     s.push_str(&format!(
         "# flattened system ({} equations, as the components and connections emit them)\n",
-        dae.printed_raw.len()
+        raw.len()
     ));
-    for e in &dae.printed_raw {
+    for e in &raw {
         s.push_str(e);
         s.push('\n');
     }
@@ -309,7 +310,7 @@ pub fn equations_text(dae: &Dae, raw_only: bool) -> String {
             "\n# simplified system: {} states, {} algebraic unknowns ({} aliases eliminated, {} blocks, largest {})\n",
             i.states, i.algebraics, i.aliases_eliminated, i.blocks, i.largest_block
         ));
-        for e in &dae.printed {
+        for e in &dae.printed() {
             s.push_str(e);
             s.push('\n');
         }

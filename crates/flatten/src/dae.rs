@@ -86,10 +86,13 @@ pub struct Dae {
     pub discrete: Vec<u32>,
     /// The parameter that is 1 while start values are resolved (Modelica `initial()`).
     pub initial_param: u32,
-    /// The simplified system printed, for `kirchhoff equations`.
-    pub printed: Vec<String>,
-    /// The raw (instantiated) equations printed.
-    pub printed_raw: Vec<String>,
+    /// The raw (instantiated) equations, (origin, residual), printed on
+    /// demand by [`Dae::printed_raw`]: printing a large model's equations
+    /// costs a sixth of its flattening, and only `kirchhoff equations`
+    /// reads them.
+    raw_equations: Vec<(String, ExprId)>,
+    /// Names of the instantiated variables (the raw equations' leaves).
+    raw_var_names: Vec<String>,
 }
 
 /// A nominal magnitude per dimension, so that one absolute tolerance serves
@@ -112,7 +115,12 @@ impl Dae {
         red: Reduced,
         causal: Causal,
     ) -> Result<Dae, FlattenError> {
-        let printed_raw = print_raw(&inst);
+        let raw_equations: Vec<(String, ExprId)> = inst
+            .equations
+            .iter()
+            .map(|e| (inst.origin_name(&e.origin), e.residual))
+            .collect();
+        let raw_var_names: Vec<String> = inst.vars.iter().map(|v| v.name.clone()).collect();
         let mut solved = causal.solved.clone();
         // full resolution of a leaf: alias first, then the causal solution
         let resolve =
@@ -356,10 +364,9 @@ impl Dae {
             reinits,
             discrete,
             initial_param,
-            printed: Vec::new(),
-            printed_raw,
+            raw_equations,
+            raw_var_names,
         };
-        dae.printed = dae.print_system();
         dae.start_values(&inst.vars, &red)?;
         Ok(dae)
     }
@@ -683,7 +690,36 @@ impl Dae {
         pr.print(self.relations[k])
     }
 
-    fn print_system(&self) -> Vec<String> {
+    /// The raw (instantiated) equations as the components and connections
+    /// emit them, `origin: 0 = residual`, for `kirchhoff equations`.
+    pub fn printed_raw(&self) -> Vec<String> {
+        let name = |l: Leaf| match l {
+            Leaf::Var(v) => self
+                .raw_var_names
+                .get(v as usize)
+                .cloned()
+                .unwrap_or_else(|| format!("v{v}")),
+            Leaf::Der(v) => format!(
+                "der({})",
+                self.raw_var_names
+                    .get(v as usize)
+                    .map_or("?", |x| x.as_str())
+            ),
+            Leaf::Param(p) => self.params.names[p as usize].clone(),
+            Leaf::Time => "time".into(),
+        };
+        let pr = Printer {
+            pool: &self.pool,
+            name: &name,
+        };
+        self.raw_equations
+            .iter()
+            .map(|(origin, r)| format!("{origin}: 0 = {}", pr.print(*r)))
+            .collect()
+    }
+
+    /// The simplified system, one line per row and event, for `kirchhoff equations`.
+    pub fn printed(&self) -> Vec<String> {
         let name = |l: Leaf| self.leaf_name(l);
         let pr = Printer {
             pool: &self.pool,
@@ -720,22 +756,4 @@ fn internal(inst: &Instantiated, _r: ExprId, l: Leaf) -> FlattenError {
         message: "internal error: a row of the flattened system still refers to this unknown"
             .into(),
     }
-}
-
-fn print_raw(inst: &Instantiated) -> Vec<String> {
-    let names = |l: Leaf| leaf_name(inst, l);
-    let pr = Printer {
-        pool: &inst.pool,
-        name: &names,
-    };
-    inst.equations
-        .iter()
-        .map(|e| {
-            format!(
-                "{}: 0 = {}",
-                inst.origin_name(&e.origin),
-                pr.print(e.residual)
-            )
-        })
-        .collect()
 }

@@ -1,19 +1,29 @@
 //! Symbolic differentiation.
 
-use std::collections::HashMap;
-
-use crate::node::{BinOp, ExprId, Leaf, Node, Pool, UnOp};
+use crate::node::{leaf_bit, BinOp, ExprId, FastMap, Leaf, Node, Pool, UnOp};
 
 impl Pool {
     /// ∂e/∂l, simplified as it is built. Relations are piecewise constant, so
     /// their derivative is 0; `if_else` differentiates branch by branch; `min`
     /// and `max` pick the active branch's derivative.
     pub fn diff(&mut self, e: ExprId, l: Leaf) -> ExprId {
-        let mut memo = HashMap::new();
-        self.diff_memo(e, l, &mut memo)
+        let mut memo = FastMap::default();
+        self.diff_memo(e, l, leaf_bit(l), &mut memo)
     }
 
-    fn diff_memo(&mut self, e: ExprId, l: Leaf, memo: &mut HashMap<ExprId, ExprId>) -> ExprId {
+    fn diff_memo(
+        &mut self,
+        e: ExprId,
+        l: Leaf,
+        bit: u64,
+        memo: &mut FastMap<ExprId, ExprId>,
+    ) -> ExprId {
+        // a subtree whose leaf summary misses l does not depend on l: every
+        // rule below gives exactly 0 for it, so it is not walked (this makes
+        // a Jacobian entry of a long balanced sum cost a path, not the sum)
+        if !self.may_depend(e, bit) {
+            return self.zero();
+        }
         if let Some(&d) = memo.get(&e) {
             return d;
         }
@@ -27,7 +37,7 @@ impl Pool {
                 }
             }
             Node::Un(op, a) => {
-                let da = self.diff_memo(a, l, memo);
+                let da = self.diff_memo(a, l, bit, memo);
                 if self.as_const(da) == Some(0.0) {
                     self.zero()
                 } else {
@@ -36,13 +46,13 @@ impl Pool {
                 }
             }
             Node::Bin(op, a, b) => {
-                let da = self.diff_memo(a, l, memo);
-                let db = self.diff_memo(b, l, memo);
+                let da = self.diff_memo(a, l, bit, memo);
+                let db = self.diff_memo(b, l, bit, memo);
                 self.bin_derivative(op, a, b, e, da, db)
             }
             Node::IfElse(c, a, b) => {
-                let da = self.diff_memo(a, l, memo);
-                let db = self.diff_memo(b, l, memo);
+                let da = self.diff_memo(a, l, bit, memo);
+                let db = self.diff_memo(b, l, bit, memo);
                 self.if_else(c, da, db)
             }
         };

@@ -95,12 +95,12 @@ pub enum Node {
 /// interning and memo tables are lookups only, never iterated, and SipHash's
 /// DoS resistance buys nothing here; it was two thirds of the flattening time
 /// of a 150-state brake model).
-type FastMap<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
+pub(crate) type FastMap<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
 
 /// A 64-bit summary of the leaves below a node: bit `leaf_bit(l)` is set for
 /// every leaf `l` in the subtree. A substitution skips every subtree whose
 /// summary misses all the leaves it replaces, instead of rebuilding it.
-fn leaf_bit(l: Leaf) -> u64 {
+pub(crate) fn leaf_bit(l: Leaf) -> u64 {
     let key: u64 = match l {
         Leaf::Var(v) => 4 * u64::from(v),
         Leaf::Der(v) => 4 * u64::from(v) + 1,
@@ -135,6 +135,12 @@ impl Pool {
 
     pub fn node(&self, e: ExprId) -> Node {
         self.nodes[e.0 as usize]
+    }
+
+    /// False when `e` certainly does not depend on the leaf of summary bit
+    /// `bit` ([`leaf_bit`]); true when it may.
+    pub(crate) fn may_depend(&self, e: ExprId, bit: u64) -> bool {
+        self.leaf_masks[e.0 as usize] & bit != 0
     }
 
     fn intern(&mut self, n: Node) -> ExprId {
@@ -264,6 +270,33 @@ impl Pool {
             acc = self.add(acc, t);
         }
         acc
+    }
+
+    /// Sum of many terms as a balanced tree (empty → 0): neighbours are added
+    /// pairwise, level by level. The additions of a level are independent, so
+    /// compiled code overlaps them instead of waiting for each one in turn (a
+    /// left fold of n terms is a chain of n dependent additions), and the
+    /// derivative with respect to one term's leaf touches only the ⌈log₂ n⌉
+    /// sums above it. Up to three terms this is the left fold of [`Pool::sum`].
+    pub fn balanced_sum(&mut self, terms: &[ExprId]) -> ExprId {
+        let mut level: Vec<ExprId> = terms.to_vec();
+        if level.is_empty() {
+            return self.zero();
+        }
+        while level.len() > 1 {
+            let next = level
+                .chunks(2)
+                .map(|p| {
+                    if p.len() == 2 {
+                        self.add(p[0], p[1])
+                    } else {
+                        p[0]
+                    }
+                })
+                .collect();
+            level = next;
+        }
+        level[0]
     }
 
     pub fn bin(&mut self, op: BinOp, a: ExprId, b: ExprId) -> ExprId {

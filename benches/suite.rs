@@ -31,7 +31,8 @@
 //! Arguments after `--`: `--n 10,200` (chain sizes), `--no-peers`,
 //! `--peer-timeout SECONDS` (default 300; also the limit for (b)–(d)), `--skip-peer LABEL` (a label as
 //! printed, e.g. "SciPy BDF"; repeatable), `--runs K` (Kirchhoff and hand repetitions,
-//! median; default 3), `--only a,b,c,d,e,peers`,
+//! median; default 3), `--only a,b,c,c-rhs,d,e,peers` (`c-rhs`: only the
+//! cost of one right-hand side of (c), which `c` also prints),
 //! `--write-model PATH N` (write the chain netlist and exit).
 //! This is a benchmark, not a test: nothing here asserts on time.
 
@@ -883,6 +884,7 @@ fn child(args: &[String]) -> Value {
             args.get(3).map(|s| s.as_str()),
         ),
         "map" => child_map(&args[1]),
+        "rhs" => child_rhs(&args[1]),
         other => json!({"error": format!("unknown case {other}")}),
     };
     v["wall_s"] = json!(start.elapsed().as_secs_f64());
@@ -1069,6 +1071,25 @@ fn child_model(file: &str, t_end: Option<&str>, solver: Option<&str>) -> Value {
     json!({"load_flatten_s": (t1 - t0).as_secs_f64(), "total_s": t0.elapsed().as_secs_f64(),
            "states": dae.size(), "steps": st.steps, "rejected": st.rejected_steps, "rhs": st.rhs_evals,
            "jac": st.jacobian_evals, "lu": st.lu_factorisations, "events": st.events, "t_end": s.t_end})
+}
+
+/// One right-hand side of a shipped model at its start state, after enough
+/// calls for native code (the cost per call a transient pays).
+fn child_rhs(file: &str) -> Value {
+    let path = PathBuf::from(file);
+    let text = std::fs::read_to_string(&path).expect("model");
+    let model = load_str(&text, &path).expect("load");
+    let dae = flatten(&model).expect("flatten");
+    // native now, not after the interpreter's share of the timed calls
+    let native = dae.compile_native();
+    let sys = ModelSystem::new(&dae, RTOL);
+    let mut y = dae.y0();
+    sys.initialize(0.0, &mut y).expect("initialise");
+    let mut out = vec![0.0; dae.size()];
+    let rhs_ns = time_call(|| {
+        sys.rhs(1e-3, black_box(&y), &mut out);
+    });
+    json!({"rhs_ns": rhs_ns, "states": dae.size(), "native": native})
 }
 
 /// (d): a 100 × 100 stability map (static equilibrium, linearisation and
@@ -1740,6 +1761,21 @@ fn main() {
                 );
             }
             None => println!("{title}: failed or timed out (--peer-timeout)"),
+        }
+    }
+    if o.want("c") || o.want("c-rhs") {
+        let p = root.join("models/brakes/chevillot_70dof_separating.json");
+        match run_child_limited(
+            &["rhs".into(), p.to_string_lossy().into_owned()],
+            Some(o.timeout),
+        ) {
+            Some(r) => println!(
+                "(c) one right-hand side of the 70-DOF model ({} states, native code: {}): {:.2} µs",
+                u(&r.json, "states"),
+                r.json["native"],
+                f(&r.json, "rhs_ns") / 1e3
+            ),
+            None => println!("(c) one right-hand side: failed or timed out"),
         }
     }
     if o.want("d") {

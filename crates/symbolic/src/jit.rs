@@ -29,7 +29,7 @@ use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::Module;
 
 use crate::node::{eval_bin, BinOp, RelOp, UnOp};
-use crate::tape::Instr;
+use crate::tape::{DotRow, Instr};
 
 /// `fn(t, y, p, modes (null: none), regs, out)`.
 pub(crate) type Entry =
@@ -39,6 +39,8 @@ pub(crate) type Entry =
 /// be called from any thread.
 pub(crate) struct Native {
     module: Option<JITModule>,
+    /// The dot rows the code points into, kept alive with it.
+    _dots: std::sync::Arc<[DotRow]>,
     /// The prelude and the main part, each as consecutive chunks.
     pub(crate) pre: Vec<Entry>,
     pub(crate) main: Vec<Entry>,
@@ -105,6 +107,12 @@ extern "C" fn f_pow(a: f64, b: f64) -> f64 {
 }
 extern "C" fn f_atan2(a: f64, b: f64) -> f64 {
     a.atan2(b)
+}
+/// An [`Instr::Dot`]: the interpreter's [`DotRow`] evaluation itself.
+extern "C" fn f_dot(row: *const DotRow, y: *const f64) -> f64 {
+    // SAFETY: `row` points into the rows `Native` keeps alive, and
+    // `Native::fits` checked that `y` holds every index the rows read
+    unsafe { (*row).eval_raw(y) }
 }
 
 /// Why a tape was left to the interpreter.
@@ -466,6 +474,7 @@ pub(crate) fn compile(
     n_regs: usize,
     pre_out: &[u32],
     outputs: &[u32],
+    dots: &std::sync::Arc<[DotRow]>,
 ) -> Result<Native, JitError> {
     let chunk = chunk_len();
     let mut module = new_module()?;
@@ -493,6 +502,7 @@ pub(crate) fn compile(
         match ins {
             Instr::Y(k) => need.y = need.y.max(k as usize + 1),
             Instr::P(k) => need.p = need.p.max(k as usize + 1),
+            Instr::Dot(k) => need.y = need.y.max(dots[k as usize].max_index() as usize + 1),
             _ => {}
         }
         if ins.is_leaf() {
@@ -649,6 +659,7 @@ pub(crate) fn compile(
                 },
                 n_regs,
                 &konst,
+                dots,
                 &mut need,
             );
             let id = module.declare_anonymous_function(&sig).map_err(err)?;
@@ -667,6 +678,7 @@ pub(crate) fn compile(
     );
     Ok(Native {
         module: Some(module),
+        _dots: dots.clone(),
         pre: pre_fns,
         main: main_fns,
         need_y: need.y,
@@ -711,6 +723,7 @@ fn emit(
     role: Role,
     n_regs: usize,
     konst: &[Option<f64>],
+    dots: &[DotRow],
     need: &mut Needs,
 ) {
     let mut b = FunctionBuilder::new(&mut ctx.func, fctx);
@@ -738,6 +751,11 @@ fn emit(
     bin_sig.params.push(AbiParam::new(types::F64));
     bin_sig.returns.push(AbiParam::new(types::F64));
     let bin_sig = b.import_signature(bin_sig);
+    let mut dot_sig = Signature::new(b.func.signature.call_conv);
+    dot_sig.params.push(AbiParam::new(ptr));
+    dot_sig.params.push(AbiParam::new(ptr));
+    dot_sig.returns.push(AbiParam::new(types::F64));
+    let dot_sig = b.import_signature(dot_sig);
     // value of each register defined in this function's straight code
     let mut val: Vec<Option<Value>> = vec![None; n_regs];
     let mut zero_one: Option<(Value, Value)> = None;
@@ -868,6 +886,13 @@ fn emit(
                     let zero = b.ins().f64const(0.0);
                     let cond = b.ins().fcmp(FloatCC::NotEqual, x, zero);
                     b.ins().select(cond, z, a[2])
+                }
+                Instr::Dot(k) => {
+                    let f: extern "C" fn(*const DotRow, *const f64) -> f64 = f_dot;
+                    let callee = b.ins().iconst(ptr, f as usize as i64);
+                    let row = b.ins().iconst(ptr, &dots[k as usize] as *const DotRow as i64);
+                    let call = b.ins().call_indirect(dot_sig, callee, &[row, y]);
+                    b.inst_results(call)[0]
                 }
                 Instr::Const(_) | Instr::Y(_) | Instr::P(_) | Instr::T => {
                     unreachable!("leaves are emitted at their uses")
@@ -1655,6 +1680,98 @@ mod tests {
             with_loops * 4 >= cases * 3,
             "{with_loops} of {cases} cell tapes were rolled into loops: repeated cells are what loops are for"
         );
+    }
+
+    /// Dense numeric rows times states (ModalDamping's C·q̇), mixed with
+    /// other arithmetic that reads them: native code calls the interpreter's
+    /// dot-row kernel, so every output agrees bit for bit, in any chunking;
+    /// special values (∞, NaN) in the states pass through as the sum would.
+    #[test]
+    fn dot_rows_give_the_interpreters_values() {
+        let mut rng = Lcg(0x6a09_e667_f3bc_c908);
+        for case in 0..24 {
+            let mut pool = Pool::new();
+            let ny = 20 + rng.below(60) as u32;
+            let rows = 2 + rng.below(10);
+            let mut roots = Vec::new();
+            for _ in 0..rows {
+                let len = 16 + rng.below(ny as usize);
+                let terms: Vec<ExprId> = (0..len)
+                    .map(|_| {
+                        let y = pool.var(rng.below(ny as usize) as u32);
+                        match rng.below(4) {
+                            0 => y,
+                            1 => pool.neg(y),
+                            _ => {
+                                // a zero coefficient would drop its term from the sum
+                                let c = match rng.value() {
+                                    0.0 => 0.25,
+                                    v => v,
+                                };
+                                let c = pool.num(c);
+                                pool.mul(c, y)
+                            }
+                        }
+                    })
+                    .collect();
+                let row = if rng.below(2) == 0 {
+                    pool.balanced_sum(&terms)
+                } else {
+                    let mut acc = terms[0];
+                    for &t in &terms[1..] {
+                        acc = if rng.below(3) == 0 {
+                            pool.sub(acc, t)
+                        } else {
+                            pool.add(acc, t)
+                        };
+                    }
+                    acc
+                };
+                // the row read by other arithmetic, as a damping force is
+                let k = pool.param(rng.below(3) as u32);
+                let scaled = pool.mul(k, row);
+                let y0 = pool.var(0);
+                let s = pool.un(UnOp::Sin, y0);
+                roots.push(pool.add(scaled, s));
+                roots.push(row);
+            }
+            let tape = tape_of(&pool, &roots);
+            assert!(
+                tape.n_dots() >= rows,
+                "case {case}: every row of 16 or more terms is a dot row"
+            );
+            TEST_CHUNK.store(
+                [CHUNK, 3, 7][case % 3],
+                std::sync::atomic::Ordering::Relaxed,
+            );
+            let native = tape.clone();
+            if !native.compile_native() {
+                assert!(
+                    !crate::tape::native::enabled(),
+                    "only KIRCHHOFF_NO_JIT=1 refuses"
+                );
+                return;
+            }
+            for trial in 0..6 {
+                let y: Vec<f64> = (0..ny).map(|_| rng.value()).collect();
+                let p: Vec<f64> = (0..3).map(|_| rng.value()).collect();
+                let mut ri = vec![f64::NAN; tape.n_registers()];
+                let mut rn = ri.clone();
+                let (mut oi, mut on) = (vec![0.0; roots.len()], vec![0.0; roots.len()]);
+                tape.prepare_interpreted(&p, &mut ri);
+                tape.interpret(0.0, &y, &p, None, &mut ri, &mut oi);
+                native.eval(0.0, &y, &p, None, &mut rn, &mut on);
+                for k in 0..roots.len() {
+                    assert!(
+                        same(oi[k], on[k]),
+                        "case {case} trial {trial} output {k}: interpreter {} native {} —                          both evaluate a dot row with the same kernel",
+                        oi[k],
+                        on[k]
+                    );
+                }
+            }
+        }
+        TEST_CHUNK.store(CHUNK, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// Outputs the main part does not compute, in repeated runs (a linear

@@ -30,6 +30,69 @@ pub(crate) enum Instr {
     /// A relation; `event` is its zero-crossing index when its value is frozen between events.
     Rel(RelOp, u32, u32, Option<u32>),
     If(u32, u32, u32),
+    /// Σ c_k·y[i_k] over the terms of the tape's dot row of this index ([`DotRow`]).
+    Dot(u32),
+}
+
+/// Fewest terms a sum of constant multiples of states needs to become one
+/// [`Instr::Dot`]. Below it the sum stays arithmetic: a call and a loop
+/// cost what a few additions do.
+const MIN_DOT_TERMS: usize = 16;
+
+/// A sum of constant multiples of state entries, `Σ_k coef[k]·y[idx[k]]`:
+/// a row of a dense numeric matrix times the velocities (a modal damping
+/// matrix, a reduced stiffness). As separate instructions each term is a
+/// multiplication by its own constant — code the size of the matrix, which
+/// for a 76 × 76 block overflows the instruction cache and cost 55 % of the
+/// 70-DOF brake's right-hand side; as a row it is one tight loop over
+/// data. The interpreter and native code call the same [`DotRow::eval`],
+/// so their values agree bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct DotRow {
+    coef: Box<[f64]>,
+    idx: Box<[u32]>,
+}
+
+impl DotRow {
+    /// Largest state index the row reads.
+    pub(crate) fn max_index(&self) -> u32 {
+        self.idx.iter().copied().max().unwrap_or(0)
+    }
+
+    /// Σ coef[k]·y[idx[k]] in four interleaved partial sums (independent
+    /// additions the processor overlaps), added as (s0 + s1) + (s2 + s3).
+    ///
+    /// # Safety
+    /// `y` must point to at least `max_index() + 1` values.
+    #[inline]
+    pub(crate) unsafe fn eval_raw(&self, y: *const f64) -> f64 {
+        let mut acc = [0.0f64; 4];
+        let n = self.coef.len();
+        let whole = n - n % 4;
+        let mut k = 0;
+        while k < whole {
+            for (l, a) in acc.iter_mut().enumerate() {
+                // SAFETY: the caller guarantees every index is in bounds of `y`
+                *a += self.coef[k + l] * unsafe { *y.add(self.idx[k + l] as usize) };
+            }
+            k += 4;
+        }
+        for (l, a) in acc.iter_mut().enumerate().take(n - whole) {
+            *a += self.coef[whole + l] * unsafe { *y.add(self.idx[whole + l] as usize) };
+        }
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
+    }
+
+    /// [`DotRow::eval_raw`] on a slice (panics when `y` is too short, as any load would).
+    #[inline]
+    pub(crate) fn eval(&self, y: &[f64]) -> f64 {
+        assert!(
+            (self.max_index() as usize) < y.len(),
+            "state vector too short for a dot row"
+        );
+        // SAFETY: just checked
+        unsafe { self.eval_raw(y.as_ptr()) }
+    }
 }
 
 /// A compiled set of expressions. Instructions that depend only on
@@ -56,6 +119,8 @@ pub struct Tape {
     /// in the data cache.
     pre_out: Vec<u32>,
     outputs: Vec<u32>,
+    /// The rows of the [`Instr::Dot`] instructions (shared with native code, which points into them).
+    dots: std::sync::Arc<[DotRow]>,
     #[cfg(feature = "jit")]
     native: native::Slot,
 }
@@ -171,6 +236,8 @@ impl<'a> TapeBuilder<'a> {
     /// Compile `roots`; output i of the tape is the value of roots[i].
     pub fn compile(&self, roots: &[ExprId]) -> Result<Tape, Leaf> {
         let order = self.pool.topo_order(roots);
+        let (dot_of, absorbed) = self.find_dots(&order, roots);
+        let mut dots: Vec<DotRow> = Vec::new();
         let mut reg: HashMap<ExprId, u32> = HashMap::with_capacity(order.len());
         let mut constant: Vec<bool> = Vec::with_capacity(order.len());
         let (mut pre, mut main) = (Vec::new(), Vec::new());
@@ -181,6 +248,17 @@ impl<'a> TapeBuilder<'a> {
         let mut reciprocal: HashMap<u32, u32> = HashMap::new();
         let mut one: Option<u32> = None;
         for e in order {
+            if absorbed.contains(&e) {
+                continue;
+            }
+            if let Some(row) = dot_of.get(&e) {
+                let r = constant.len() as u32;
+                reg.insert(e, r);
+                constant.push(false);
+                main.push((r, Instr::Dot(dots.len() as u32)));
+                dots.push(row.clone());
+                continue;
+            }
             let (ins, is_const) = match self.pool.node(e) {
                 Node::Const(b) => (Instr::Const(f64::from_bits(b)), true),
                 Node::Leaf(l) => match (self.load)(l).ok_or(l)? {
@@ -264,9 +342,138 @@ impl<'a> TapeBuilder<'a> {
             n_regs: constant.len(),
             pre_out,
             outputs,
+            dots: dots.into(),
             #[cfg(feature = "jit")]
             native: Default::default(),
         })
+    }
+
+    /// Sums of at least [`MIN_DOT_TERMS`] constant multiples of states
+    /// (`c·y`, `y`, their negations, joined by `+` and `−`) that become one
+    /// [`Instr::Dot`]: the row of each such sum's top node, and the nodes
+    /// inside the sums that nothing else reads, which are then not
+    /// compiled. A part of a sum that something else reads too (a shared
+    /// partial sum, a term) is also compiled on its own.
+    fn find_dots(
+        &self,
+        order: &[ExprId],
+        roots: &[ExprId],
+    ) -> (HashMap<ExprId, DotRow>, std::collections::HashSet<ExprId>) {
+        let mut uses: HashMap<ExprId, u32> = HashMap::with_capacity(order.len());
+        for &e in order {
+            for c in self.pool.children(e).into_iter().flatten() {
+                *uses.entry(c).or_default() += 1;
+            }
+        }
+        for &r in roots {
+            *uses.entry(r).or_default() += 1;
+        }
+        let konst = |e: ExprId| -> Option<f64> {
+            match self.pool.node(e) {
+                Node::Const(b) => Some(f64::from_bits(b)),
+                Node::Leaf(l) => match (self.load)(l) {
+                    Some(Load::Const(c)) => Some(c),
+                    _ => None,
+                },
+                _ => None,
+            }
+        };
+        let state = |e: ExprId| -> Option<u32> {
+            match self.pool.node(e) {
+                Node::Leaf(l) => match (self.load)(l) {
+                    Some(Load::Y(i)) => Some(i),
+                    _ => None,
+                },
+                _ => None,
+            }
+        };
+        // a term c·y (or y): its coefficient and state
+        let term = |e: ExprId| -> Option<(f64, u32)> {
+            if let Some(i) = state(e) {
+                return Some((1.0, i));
+            }
+            match self.pool.node(e) {
+                Node::Bin(BinOp::Mul, a, b) => match (konst(a), state(b), konst(b), state(a)) {
+                    (Some(c), Some(i), ..) | (_, _, Some(c), Some(i)) => Some((c, i)),
+                    _ => None,
+                },
+                _ => None,
+            }
+        };
+        // terms below each node that is a sum of terms (children first)
+        let mut count: HashMap<ExprId, usize> = HashMap::new();
+        let inner = |c: ExprId, count: &HashMap<ExprId, usize>| -> Option<usize> {
+            if term(c).is_some() {
+                Some(1)
+            } else {
+                count.get(&c).copied()
+            }
+        };
+        for &e in order {
+            let n = match self.pool.node(e) {
+                Node::Bin(BinOp::Add | BinOp::Sub, a, b) => {
+                    inner(a, &count).zip(inner(b, &count)).map(|(x, y)| x + y)
+                }
+                Node::Un(UnOp::Neg, a) => inner(a, &count),
+                _ => None,
+            };
+            if let Some(n) = n {
+                count.insert(e, n);
+            }
+        }
+        let (mut dot_of, mut absorbed) = (HashMap::new(), std::collections::HashSet::new());
+        // shared partial sums are walked once per sum that reads them: a bound
+        // keeps cumulative sums that are each read elsewhere from costing n²
+        let mut budget = 64 * order.len() + 100_000;
+        for &e in order.iter().rev() {
+            if absorbed.contains(&e) || count.get(&e).is_none_or(|&n| n < MIN_DOT_TERMS) {
+                continue;
+            }
+            if budget < count[&e] {
+                break;
+            }
+            budget -= count[&e];
+            let (mut coef, mut idx) = (Vec::new(), Vec::new());
+            // depth first, left to right: the terms in the order the sum reads;
+            // a node is left out of the compiled code when only the sum reads it
+            let mut stack = vec![(e, 1.0, false)];
+            while let Some((x, sign, only_here)) = stack.pop() {
+                let only_here = x != e && only_here && uses.get(&x) == Some(&1);
+                if x != e {
+                    if let Some((c, i)) = term(x) {
+                        coef.push(sign * c);
+                        idx.push(i);
+                        if only_here && state(x).is_none() {
+                            absorbed.insert(x);
+                        }
+                        continue;
+                    }
+                    if only_here {
+                        absorbed.insert(x);
+                    }
+                }
+                // the root is compiled as the dot; below it a node is the sum's
+                // alone while every node on the way down is
+                let inside = x == e || only_here;
+                match self.pool.node(x) {
+                    Node::Bin(op, a, b) => {
+                        let sb = if op == BinOp::Sub { -sign } else { sign };
+                        stack.push((b, sb, inside));
+                        stack.push((a, sign, inside));
+                    }
+                    Node::Un(_, a) => stack.push((a, -sign, inside)),
+                    _ => unreachable!("only sums, differences and negations are counted"),
+                }
+            }
+            dot_of.insert(
+                e,
+                DotRow {
+                    coef: coef.into(),
+                    idx: idx.into(),
+                },
+            );
+        }
+        (dot_of, absorbed)
     }
 }
 
@@ -274,7 +481,7 @@ impl Instr {
     /// The registers it reads.
     pub(crate) fn operands(self) -> [Option<u32>; 3] {
         match self {
-            Instr::Const(_) | Instr::Y(_) | Instr::P(_) | Instr::T => [None; 3],
+            Instr::Const(_) | Instr::Y(_) | Instr::P(_) | Instr::T | Instr::Dot(_) => [None; 3],
             Instr::Un(_, a) => [Some(a), None, None],
             Instr::Bin(_, a, b) | Instr::Rel(_, a, b, _) => [Some(a), Some(b), None],
             Instr::If(c, a, b) => [Some(c), Some(a), Some(b)],
@@ -288,8 +495,17 @@ impl Instr {
 }
 
 #[inline(always)]
-fn step(ins: Instr, t: f64, y: &[f64], p: &[f64], modes: Option<&[bool]>, regs: &[f64]) -> f64 {
+fn step(
+    ins: Instr,
+    t: f64,
+    y: &[f64],
+    p: &[f64],
+    modes: Option<&[bool]>,
+    regs: &[f64],
+    dots: &[DotRow],
+) -> f64 {
     match ins {
+        Instr::Dot(k) => dots[k as usize].eval(y),
         Instr::Const(c) => c,
         Instr::Y(k) => y[k as usize],
         Instr::P(k) => p[k as usize],
@@ -330,6 +546,15 @@ impl Tape {
         self.outputs.len()
     }
 
+    /// Dot rows among the per-call instructions (tests check they form).
+    #[cfg(test)]
+    pub(crate) fn n_dots(&self) -> usize {
+        self.main
+            .iter()
+            .filter(|(_, i)| matches!(i, Instr::Dot(_)))
+            .count()
+    }
+
     /// Instructions evaluated per call after [`Tape::prepare`] (the rest run once per parameter set).
     pub fn n_per_call(&self) -> usize {
         self.main.len()
@@ -366,7 +591,7 @@ impl Tape {
 
     pub(crate) fn prepare_interpreted(&self, p: &[f64], regs: &mut [f64]) {
         for &(r, ins) in &self.pre {
-            regs[r as usize] = step(ins, 0.0, &[], p, None, regs);
+            regs[r as usize] = step(ins, 0.0, &[], p, None, regs, &self.dots);
         }
         // where native code reads them (it may be compiled before the next prepare)
         for (i, &r) in self.pre_out.iter().enumerate() {
@@ -429,7 +654,7 @@ impl Tape {
         out: &mut [f64],
     ) {
         for &(r, ins) in &self.main {
-            regs[r as usize] = step(ins, t, y, p, modes, regs);
+            regs[r as usize] = step(ins, t, y, p, modes, regs, &self.dots);
         }
         for (o, &r) in out.iter_mut().zip(&self.outputs) {
             *o = regs[r as usize];
@@ -480,6 +705,7 @@ impl Tape {
                     self.n_regs,
                     &self.pre_out,
                     &self.outputs,
+                    &self.dots,
                 )
                 .ok()
                 .map(std::sync::Arc::new)
@@ -609,6 +835,74 @@ mod tests {
             .compile(&[e])
             .unwrap();
         assert!(tape2.n_per_call() > tape.n_per_call());
+    }
+
+    /// The rows of a dense numeric matrix times states (ModalDamping's
+    /// C·q̇), however they are written with +, − and negation, become one
+    /// dot row each, whose value is the sum's to rounding; a partial sum
+    /// another expression also reads stays a value of its own, and a short
+    /// or impure sum stays arithmetic.
+    #[test]
+    fn long_sums_of_constant_multiples_of_states_become_dot_rows() {
+        let mut p = Pool::new();
+        let n = 40u32;
+        let ys: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() + 0.1).collect();
+        let coef = |k: u32| (k as f64 * 1.3).cos() * 10f64.powi(k as i32 % 5 - 2);
+        let terms: Vec<ExprId> = (0..n)
+            .map(|k| {
+                let (c, y) = (p.num(coef(k)), p.var(k));
+                p.mul(c, y)
+            })
+            .collect();
+        // a balanced row, and the same terms as a chain of + and − with a negated tail
+        let balanced = p.balanced_sum(&terms);
+        let mut chain = terms[0];
+        for (k, &t) in terms.iter().enumerate().skip(1) {
+            chain = if k % 3 == 0 {
+                p.sub(chain, t)
+            } else {
+                p.add(chain, t)
+            };
+        }
+        let tail = p.var(3);
+        let neg_tail = p.neg(tail);
+        let chain = p.add(chain, neg_tail);
+        // a partial sum read twice: inside `shared_twice` and as an output of its own
+        let partial = p.balanced_sum(&terms[..20]);
+        let y39 = p.var(39);
+        let shared_twice = p.add(partial, y39);
+        // too short, and impure (a sine among the terms)
+        let short = p.balanced_sum(&terms[..10]);
+        let sy = p.un(UnOp::Sin, y39);
+        let mut impure_terms = terms[..20].to_vec();
+        impure_terms.push(sy);
+        let impure = p.sum(&impure_terms);
+        let load = |l: Leaf| match l {
+            Leaf::Var(i) => Some(Load::Y(i)),
+            _ => None,
+        };
+        let ev = HashMap::new();
+        let roots = [balanced, chain, partial, shared_twice, short, impure];
+        let tape = TapeBuilder::new(&p, &load, &ev).compile(&roots).unwrap();
+        let mut regs = vec![0.0; tape.n_registers()];
+        let mut out = vec![0.0; roots.len()];
+        tape.eval(0.0, &ys, &[], None, &mut regs, &mut out);
+        for (k, &r) in roots.iter().enumerate() {
+            let direct = p.eval(r, &mut |l| match l {
+                Leaf::Var(i) => ys[i as usize],
+                _ => 0.0,
+            });
+            let scale: f64 = (0..n).map(|i| (coef(i) * ys[i as usize]).abs()).sum();
+            assert!(
+                (out[k] - direct).abs() <= 4.0 * f64::EPSILON * scale,
+                "output {k}: {} vs the expression's {direct} (summation order only)",
+                out[k]
+            );
+        }
+        // balanced, chain, partial (read twice: a value of its own), shared_twice (partial's
+        // terms again and one more), the 20 pure terms of the impure sum, and the sum of the
+        // first 16 terms, a subtree `balanced` and `partial` share; `short` has 10
+        assert_eq!(tape.n_dots(), 6, "{:?}", tape.main);
     }
 
     #[test]

@@ -23,6 +23,19 @@ const MAX_EVENTS_PER_INSTANT: usize = 8;
 const WORST: usize = 5;
 /// Consistent re-initialisation is converged to this fraction of the integration tolerances.
 const NEWTON_TOL_FACTOR: f64 = 1e-2;
+/// Largest step growth per accepted step of the explicit method (diffsol's
+/// default: 2). Where an explicit step is bounded by stability rather than
+/// accuracy (a stiff structural mode: the 70-DOF brake's 27–38 kHz tube
+/// bending), an uncapped controller grows the step past the bound, the error
+/// test rejects it, and the cycle repeats: a third of the attempts on that
+/// model were rejected. Growing by at most 5 % a step keeps the step just
+/// under the bound (rejections 4206 → 715 and −21 % right-hand sides over
+/// 0.1 s of it, the accepted steps unchanged) and costs a model that needs
+/// to grow its step a thousandfold about 140 steps. The PI controller the
+/// literature prefers for this (Hairer & Wanner, *Solving ODEs II*, §IV.2;
+/// Gustafsson 1991) is diffsol's `pi_control_proportional`, which gives NaN
+/// when two successive error norms are zero (a system at rest).
+const EXPLICIT_MAX_GROWTH: f64 = 1.05;
 
 /// Subnormal numbers take a slow path in every floating-point unit; implicit
 /// solves spread exponentially small values into parts of a large model the
@@ -316,6 +329,9 @@ where
     // the step budget is enforced by the driver over all segments; diffsol's own limit (per
     // solver) only needs to be no tighter
     problem.ode_options.max_number_timesteps = opts.max_steps.saturating_add(1);
+    if opts.method == Method::Tsit45 {
+        problem.ode_options.max_timestep_growth = Some(EXPLICIT_MAX_GROWTH);
+    }
     let problem = problem;
 
     let mut drv = Driver::<S, M>::new(sys, opts, pattern, atol);

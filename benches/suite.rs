@@ -945,6 +945,10 @@ fn child_evals(n: usize) -> Value {
     let path = chain_model_path(n);
     let model = load_str(&std::fs::read_to_string(&path).expect("model"), &path).expect("load");
     let dae = flatten(&model).expect("flatten");
+    // native code from the first timed call: left to the lazy compile, the
+    // switch could land inside the timed batches and the median be the
+    // interpreter's (at N = 1000 the compile comes after ~600 calls)
+    dae.compile_native();
     let sys = ModelSystem::new(&dae, RTOL);
     // relations (the source's `t < T_rise`) set from the start, as a run does
     sys.initialize(0.0, &mut dae.y0()).expect("initialise");

@@ -868,7 +868,7 @@ fn main() {
             let dae = flatten(&load_str(&netlist(n), Path::new("chain.json")).expect("load"))
                 .expect("flatten");
             println!("N = {n}: {:?}", dae.info);
-            for r in &dae.printed {
+            for r in &dae.printed() {
                 println!("  {r}");
             }
         }

@@ -905,6 +905,92 @@ mod tests {
         assert_eq!(tape.n_dots(), 6, "{:?}", tape.main);
     }
 
+    /// Random sum-heavy DAGs: partial sums shared between sums and outputs,
+    /// terms read elsewhere, negations and differences, sums mixed with
+    /// other arithmetic. Whatever becomes a dot row and whatever is left out
+    /// of the compiled code, every output keeps the expression's value (to
+    /// the rounding of a different summation order).
+    #[test]
+    fn dot_rows_keep_the_value_of_every_output_on_random_sum_dags() {
+        let mut seed = 0x243f_6a88_85a3_08d3u64;
+        let mut next = |n: usize| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 33) % n as u64) as usize
+        };
+        let mut with_dots = 0;
+        for case in 0..200 {
+            let mut p = Pool::new();
+            let ny = 8 + next(40) as u32;
+            let ys: Vec<f64> = (0..ny)
+                .map(|i| ((i * 7 + case) as f64 * 0.61).sin())
+                .collect();
+            let mut nodes: Vec<ExprId> = (0..ny).map(|i| p.var(i)).collect();
+            for _ in 0..20 + next(200) {
+                let a = nodes[next(nodes.len())];
+                let b = nodes[next(nodes.len())];
+                let e = match next(10) {
+                    0..=2 => p.add(a, b),
+                    3 => p.sub(a, b),
+                    4 => p.neg(a),
+                    5 | 6 => {
+                        let c = p.num((next(2000) as f64 - 999.5) / 37.0);
+                        let y = p.var(next(ny as usize) as u32);
+                        p.mul(c, y)
+                    }
+                    7 => {
+                        // a long row of its own
+                        let terms: Vec<ExprId> = (0..10 + next(30))
+                            .map(|_| {
+                                let c = p.num((next(2000) as f64 - 999.5) / 11.0);
+                                let y = p.var(next(ny as usize) as u32);
+                                p.mul(c, y)
+                            })
+                            .collect();
+                        if next(2) == 0 {
+                            p.balanced_sum(&terms)
+                        } else {
+                            p.sum(&terms)
+                        }
+                    }
+                    8 => p.un(UnOp::Sin, a),
+                    _ => p.mul(a, b),
+                };
+                nodes.push(e);
+            }
+            let roots: Vec<ExprId> = (0..1 + next(8)).map(|_| nodes[next(nodes.len())]).collect();
+            let load = |l: Leaf| match l {
+                Leaf::Var(i) => Some(Load::Y(i)),
+                _ => None,
+            };
+            let ev = HashMap::new();
+            let tape = TapeBuilder::new(&p, &load, &ev).compile(&roots).unwrap();
+            if tape.n_dots() > 0 {
+                with_dots += 1;
+            }
+            let mut regs = vec![0.0; tape.n_registers()];
+            let mut out = vec![0.0; roots.len()];
+            tape.eval(0.0, &ys, &[], None, &mut regs, &mut out);
+            for (k, &r) in roots.iter().enumerate() {
+                let direct = p.eval(r, &mut |l| match l {
+                    Leaf::Var(i) => ys[i as usize],
+                    _ => 0.0,
+                });
+                let tol = 1e-9 * direct.abs().max(1.0);
+                assert!(
+                    (out[k] - direct).abs() <= tol || (out[k].is_nan() && direct.is_nan()),
+                    "case {case} output {k}: tape {} vs the expression's {direct}",
+                    out[k]
+                );
+            }
+        }
+        assert!(
+            with_dots >= 50,
+            "only {with_dots} of 200 random DAGs made dot rows"
+        );
+    }
+
     #[test]
     fn an_unmapped_leaf_is_reported() {
         let mut p = Pool::new();

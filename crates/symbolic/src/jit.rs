@@ -1521,6 +1521,20 @@ mod tests {
     }
 
     /// A tape of `roots` without events: variables, parameters and time loaded as they are.
+    /// A copy of the tape compiled to native code; None when
+    /// `KIRCHHOFF_NO_JIT=1` forbids it (any other refusal fails the test).
+    fn compiled(tape: &crate::tape::Tape) -> Option<crate::tape::Tape> {
+        let native = tape.clone();
+        if native.compile_native() {
+            return Some(native);
+        }
+        assert!(
+            !crate::tape::native::enabled(),
+            "only KIRCHHOFF_NO_JIT=1 refuses"
+        );
+        None
+    }
+
     fn tape_of(pool: &Pool, roots: &[ExprId]) -> crate::tape::Tape {
         let load = |l: Leaf| match l {
             Leaf::Var(i) => Some(Load::Y(i)),
@@ -1635,14 +1649,9 @@ mod tests {
                 [CHUNK, 5, 16][case % 3],
                 std::sync::atomic::Ordering::Relaxed,
             );
-            let native = tape.clone();
-            if !native.compile_native() {
-                assert!(
-                    !crate::tape::native::enabled(),
-                    "only KIRCHHOFF_NO_JIT=1 refuses"
-                );
+            let Some(native) = compiled(&tape) else {
                 return;
-            }
+            };
             if super::LOOPS_MADE.with(|c| c.get()) > 0 {
                 with_loops += 1;
             }
@@ -1744,14 +1753,9 @@ mod tests {
                 [CHUNK, 3, 7][case % 3],
                 std::sync::atomic::Ordering::Relaxed,
             );
-            let native = tape.clone();
-            if !native.compile_native() {
-                assert!(
-                    !crate::tape::native::enabled(),
-                    "only KIRCHHOFF_NO_JIT=1 refuses"
-                );
+            let Some(native) = compiled(&tape) else {
                 return;
-            }
+            };
             for trial in 0..6 {
                 let y: Vec<f64> = (0..ny).map(|_| rng.value()).collect();
                 let p: Vec<f64> = (0..3).map(|_| rng.value()).collect();
@@ -1810,15 +1814,10 @@ mod tests {
             }
             let n = cells as usize * period + 2;
             let tape = tape_of(&pool, &roots);
-            let native = tape.clone();
             let before = super::COPY_LOOPS_MADE.with(|c| c.get());
-            if !native.compile_native() {
-                assert!(
-                    !crate::tape::native::enabled(),
-                    "only KIRCHHOFF_NO_JIT=1 refuses"
-                );
+            let Some(native) = compiled(&tape) else {
                 return;
-            }
+            };
             assert!(
                 super::COPY_LOOPS_MADE.with(|c| c.get()) > before,
                 "case {case}: {} outputs in runs of period {period} are copied by a loop",

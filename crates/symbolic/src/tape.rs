@@ -837,6 +837,30 @@ mod tests {
         assert!(tape2.n_per_call() > tape.n_per_call());
     }
 
+    /// A tape of `roots` over states only, its outputs at `ys`, and the
+    /// expressions' values evaluated directly.
+    fn tape_and_direct(p: &Pool, roots: &[ExprId], ys: &[f64]) -> (Tape, Vec<f64>, Vec<f64>) {
+        let load = |l: Leaf| match l {
+            Leaf::Var(i) => Some(Load::Y(i)),
+            _ => None,
+        };
+        let ev = HashMap::new();
+        let tape = TapeBuilder::new(p, &load, &ev).compile(roots).unwrap();
+        let mut regs = vec![0.0; tape.n_registers()];
+        let mut out = vec![0.0; roots.len()];
+        tape.eval(0.0, ys, &[], None, &mut regs, &mut out);
+        let direct = roots
+            .iter()
+            .map(|&r| {
+                p.eval(r, &mut |l| match l {
+                    Leaf::Var(i) => ys[i as usize],
+                    _ => 0.0,
+                })
+            })
+            .collect();
+        (tape, out, direct)
+    }
+
     /// The rows of a dense numeric matrix times states (ModalDamping's
     /// C·q̇), however they are written with +, − and negation, become one
     /// dot row each, whose value is the sum's to rounding; a partial sum
@@ -877,21 +901,9 @@ mod tests {
         let mut impure_terms = terms[..20].to_vec();
         impure_terms.push(sy);
         let impure = p.sum(&impure_terms);
-        let load = |l: Leaf| match l {
-            Leaf::Var(i) => Some(Load::Y(i)),
-            _ => None,
-        };
-        let ev = HashMap::new();
         let roots = [balanced, chain, partial, shared_twice, short, impure];
-        let tape = TapeBuilder::new(&p, &load, &ev).compile(&roots).unwrap();
-        let mut regs = vec![0.0; tape.n_registers()];
-        let mut out = vec![0.0; roots.len()];
-        tape.eval(0.0, &ys, &[], None, &mut regs, &mut out);
-        for (k, &r) in roots.iter().enumerate() {
-            let direct = p.eval(r, &mut |l| match l {
-                Leaf::Var(i) => ys[i as usize],
-                _ => 0.0,
-            });
+        let (tape, out, direct) = tape_and_direct(&p, &roots, &ys);
+        for (k, &direct) in direct.iter().enumerate() {
             let scale: f64 = (0..n).map(|i| (coef(i) * ys[i as usize]).abs()).sum();
             assert!(
                 (out[k] - direct).abs() <= 4.0 * f64::EPSILON * scale,
@@ -960,23 +972,11 @@ mod tests {
                 nodes.push(e);
             }
             let roots: Vec<ExprId> = (0..1 + next(8)).map(|_| nodes[next(nodes.len())]).collect();
-            let load = |l: Leaf| match l {
-                Leaf::Var(i) => Some(Load::Y(i)),
-                _ => None,
-            };
-            let ev = HashMap::new();
-            let tape = TapeBuilder::new(&p, &load, &ev).compile(&roots).unwrap();
+            let (tape, out, direct) = tape_and_direct(&p, &roots, &ys);
             if tape.n_dots() > 0 {
                 with_dots += 1;
             }
-            let mut regs = vec![0.0; tape.n_registers()];
-            let mut out = vec![0.0; roots.len()];
-            tape.eval(0.0, &ys, &[], None, &mut regs, &mut out);
-            for (k, &r) in roots.iter().enumerate() {
-                let direct = p.eval(r, &mut |l| match l {
-                    Leaf::Var(i) => ys[i as usize],
-                    _ => 0.0,
-                });
+            for (k, &direct) in direct.iter().enumerate() {
                 let tol = 1e-9 * direct.abs().max(1.0);
                 assert!(
                     (out[k] - direct).abs() <= tol || (out[k].is_nan() && direct.is_nan()),

@@ -507,6 +507,37 @@ where
         Ok(())
     }
 
+    /// The algebraic unknowns of an output row, solved from the equations at
+    /// its time with the differential states as the integrator gives them.
+    ///
+    /// The Runge–Kutta interpolants (diffsol's continuous extension, or a
+    /// Hermite cubic through the step's ends) are accurate for the
+    /// differential states but not for the algebraic ones between steps: on
+    /// liette_abutment the friction force interpolated by esdirk34 was off
+    /// by up to 0.7 N (3 × 10⁻⁴ of it) at output times inside steps, against
+    /// 10⁻³ N at the steps themselves; and at a step the integrator's own
+    /// Newton leaves the constraints satisfied only to its tolerance (trbdf2:
+    /// 4 × 10⁻⁵ on a unit cubic). A DAE tool reports variables that satisfy
+    /// the model's equations at every output time, so each row gets the
+    /// Newton solve a restart does (the integrator's state is not touched).
+    /// Where that solve does not converge the row keeps the integrator's
+    /// values, counted in [`SolverStats::output_rows_interpolated`].
+    fn solve_algebraic_row(&mut self, t: f64, row: &mut [f64]) {
+        if self.nd == self.n {
+            return;
+        }
+        self.y_tmp.copy_from_slice(row);
+        let mut trial = std::mem::take(&mut self.y_tmp);
+        match self.make_consistent(t, &mut trial) {
+            Ok(()) => {
+                row.copy_from_slice(&trial);
+                self.stats.output_rows_solved += 1;
+            }
+            Err(_) => self.stats.output_rows_interpolated += 1,
+        }
+        self.y_tmp = trial;
+    }
+
     fn check_finite(&self, t: f64, y: &[f64]) -> Result<(), SolveError> {
         let bad: Vec<String> = non_finite(y).map(|i| self.sys.state_name(i)).collect();
         if bad.is_empty() {
@@ -894,7 +925,9 @@ where
                 break;
             }
             if (tg - t_state).abs() <= slack {
-                self.out_y.push(M::slice(s.state().y).to_vec());
+                let mut row = M::slice(s.state().y).to_vec();
+                self.solve_algebraic_row(tg, &mut row);
+                self.out_y.push(row);
             } else {
                 s.interpolate_inplace(tg, &mut self.scratch).map_err(|e| {
                     SolveError::Interpolation {
@@ -902,7 +935,9 @@ where
                         cause: e.to_string(),
                     }
                 })?;
-                self.out_y.push(M::slice(&self.scratch).to_vec());
+                let mut row = M::slice(&self.scratch).to_vec();
+                self.solve_algebraic_row(tg, &mut row);
+                self.out_y.push(row);
             }
             self.out_t.push(tg);
             self.grid.next += 1;

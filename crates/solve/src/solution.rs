@@ -37,6 +37,13 @@ pub struct SolverStats {
     pub events: usize,
     /// Solver restarts after events that changed the system.
     pub restarts: usize,
+    /// Output rows between steps of a model with algebraic unknowns whose
+    /// algebraic part was solved from the equations at the row's time
+    /// (their rhs and Jacobian evaluations are in the counts above).
+    pub output_rows_solved: usize,
+    /// Such rows where that solve did not converge: they keep the
+    /// integrator's interpolant.
+    pub output_rows_interpolated: usize,
     pub wall_time: Duration,
 }
 

@@ -286,3 +286,81 @@ fn the_explicit_method_refuses_algebraic_states() {
         other => panic!("tsit45 on a DAE must be refused: {other:?}"),
     }
 }
+
+/// `x' = v`, `v' = −x`, `0 = z − x³`: an algebraic unknown that is a
+/// nonlinear function of the oscillating state.
+struct CubeOfOscillator;
+
+impl DaeSystem for CubeOfOscillator {
+    fn size(&self) -> usize {
+        3
+    }
+    fn n_differential(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, y: &[f64], out: &mut [f64]) {
+        out[0] = y[1];
+        out[1] = -y[0];
+        out[2] = y[2] - y[0].powi(3);
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        vec![(0, 1), (1, 0), (2, 0), (2, 2)]
+    }
+    fn jacobian(&self, _t: f64, y: &[f64], v: &mut [f64]) {
+        v.copy_from_slice(&[1.0, -1.0, -3.0 * y[0] * y[0], 1.0]);
+    }
+    fn state_name(&self, i: usize) -> String {
+        ["x", "v", "z"][i].to_string()
+    }
+}
+
+/// Found on liette_abutment (fifth session): output rows between steps took
+/// the algebraic unknowns from the integrator's interpolant, which is
+/// accurate for the differential states only (esdirk34's friction force was
+/// off by 0.7 N there, against 10⁻³ N at the steps). Every output row of a
+/// DAE satisfies its algebraic equations, however far it lies from a step.
+#[test]
+fn issue6_interpolated_output_rows_satisfy_the_algebraic_equations() {
+    for method in [Method::Esdirk34, Method::TrBdf2, Method::Bdf] {
+        let opts = SolverOptions {
+            method,
+            rtol: 1e-6,
+            atol: 1e-9,
+            t_end: 10.0,
+            // many rows per step
+            output_interval: 1e-3,
+            ..Default::default()
+        };
+        let sol = simulate(&CubeOfOscillator, vec![1.0, 0.0, 1.0], &opts).unwrap();
+        let worst = sol
+            .states
+            .iter()
+            .map(|y| (y[2] - y[0].powi(3)).abs())
+            .fold(0.0, f64::max);
+        println!("{method}: worst |z − x³| {worst:.2e}; {}", sol.stats);
+        // solved to 1 % of the tolerances (the restart's Newton); esdirk34's interpolant had
+        // 8.3e-4 between steps, trbdf2's steps 4.4e-5
+        assert!(
+            worst <= 1e-2 * opts.rtol,
+            "{method}: an output row has |z − x³| = {worst:e}, beyond the integration tolerance: \
+             its algebraic part was not solved at its time"
+        );
+        assert_eq!(
+            sol.stats.output_rows_solved + 1,
+            sol.time.len(),
+            "{method}: every row after the (consistent) first one was solved"
+        );
+        assert_eq!(
+            sol.stats.output_rows_interpolated, 0,
+            "{method}: every solve converged"
+        );
+        // and the differential states stay on the closed form
+        let err = sol
+            .time
+            .iter()
+            .zip(&sol.states)
+            .map(|(&t, y)| (y[0] - t.cos()).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-4, "{method}: x = cos t to {err:e}");
+    }
+}

@@ -18,9 +18,11 @@ impl Pool {
         bit: u64,
         memo: &mut FastMap<ExprId, ExprId>,
     ) -> ExprId {
-        // a subtree whose leaf summary misses l does not depend on l: every
-        // rule below gives exactly 0 for it, so it is not walked (this makes
-        // a Jacobian entry of a long balanced sum cost a path, not the sum)
+        // a subtree whose leaf summary misses l does not depend on l, so its
+        // derivative is 0 and it is not walked (a Jacobian entry of a long
+        // balanced sum costs a path, not the sum). With finite constants the
+        // rules below give exactly 0 there too; with an infinite or NaN
+        // constant they gave 0·∞ = NaN (∂(∞·x)/∂z), which was wrong
         if !self.may_depend(e, bit) {
             return self.zero();
         }
@@ -227,6 +229,28 @@ mod tests {
         let mut minus = |x: Leaf| if x == l { at(x) - h } else { at(x) };
         let fm = p.eval(e, &mut minus);
         (fp - fm) / (2.0 * h)
+    }
+
+    /// Found by review (fifth session): the derivative with respect to a
+    /// variable an expression does not contain is 0, even when the
+    /// expression holds an infinite constant (the rules had given 0·∞ = NaN).
+    #[test]
+    fn issue6_a_subtree_without_the_variable_has_derivative_zero_even_with_infinite_constants() {
+        let mut p = Pool::new();
+        let (x, z) = (p.var(0), p.var(1));
+        let inf = p.num(f64::INFINITY);
+        let zero = p.zero();
+        let inf_x = p.mul(inf, x);
+        let x_over_0 = p.div(x, zero);
+        let sum = p.add(inf_x, z);
+        for (what, e, want) in [
+            ("∞·x", inf_x, 0.0),
+            ("x/0", x_over_0, 0.0),
+            ("∞·x + z", sum, 1.0),
+        ] {
+            let d = p.diff(e, Leaf::Var(1));
+            assert_eq!(p.as_const(d), Some(want), "∂({what})/∂z");
+        }
     }
 
     #[test]

@@ -47,6 +47,13 @@ const MIN_DOT_TERMS: usize = 16;
 /// 70-DOF brake's right-hand side; as a row it is one tight loop over
 /// data. The interpreter and native code call the same [`DotRow::eval`],
 /// so their values agree bit for bit.
+/// A sum compiled as a dot row plus the parts of it compiled on their own:
+/// `row ± rest[0] ± rest[1] …` (true: added, false: subtracted).
+struct DotSum {
+    row: DotRow,
+    rest: Vec<(ExprId, bool)>,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct DotRow {
     coef: Box<[f64]>,
@@ -61,12 +68,14 @@ impl DotRow {
 
     /// Σ coef[k]·y[idx[k]] in four interleaved partial sums (independent
     /// additions the processor overlaps), added as (s0 + s1) + (s2 + s3).
+    /// The sums start from −0, the identity of IEEE addition, so that a row
+    /// of −0 terms is −0 as the arithmetic would give.
     ///
     /// # Safety
     /// `y` must point to at least `max_index() + 1` values.
     #[inline]
     pub(crate) unsafe fn eval_raw(&self, y: *const f64) -> f64 {
-        let mut acc = [0.0f64; 4];
+        let mut acc = [-0.0f64; 4];
         let n = self.coef.len();
         let whole = n - n % 4;
         let mut k = 0;
@@ -251,12 +260,20 @@ impl<'a> TapeBuilder<'a> {
             if absorbed.contains(&e) {
                 continue;
             }
-            if let Some(row) = dot_of.get(&e) {
-                let r = constant.len() as u32;
-                reg.insert(e, r);
+            if let Some(sum) = dot_of.get(&e) {
+                let mut r = constant.len() as u32;
                 constant.push(false);
                 main.push((r, Instr::Dot(dots.len() as u32)));
-                dots.push(row.clone());
+                dots.push(sum.row.clone());
+                // the parts compiled on their own come before the sum in `order`
+                for &(x, plus) in &sum.rest {
+                    let op = if plus { BinOp::Add } else { BinOp::Sub };
+                    let next = constant.len() as u32;
+                    constant.push(false);
+                    main.push((next, Instr::Bin(op, r, reg[&x])));
+                    r = next;
+                }
+                reg.insert(e, r);
                 continue;
             }
             let (ins, is_const) = match self.pool.node(e) {
@@ -350,15 +367,18 @@ impl<'a> TapeBuilder<'a> {
 
     /// Sums of at least [`MIN_DOT_TERMS`] constant multiples of states
     /// (`c·y`, `y`, their negations, joined by `+` and `−`) that become one
-    /// [`Instr::Dot`]: the row of each such sum's top node, and the nodes
-    /// inside the sums that nothing else reads, which are then not
-    /// compiled. A part of a sum that something else reads too (a shared
-    /// partial sum, a term) is also compiled on its own.
+    /// [`Instr::Dot`], and the nodes inside them that nothing else reads,
+    /// which are then not compiled. A part of such a sum that is not a term
+    /// or that something else reads too (a shared partial sum, a sine) is
+    /// compiled on its own and added to the dot's value afterwards
+    /// ([`DotSum::rest`]), so that no term is evaluated twice: every node
+    /// is walked at most once, and prefix sums each read elsewhere (a
+    /// chain's relative coordinates) stay one addition each.
     fn find_dots(
         &self,
         order: &[ExprId],
         roots: &[ExprId],
-    ) -> (HashMap<ExprId, DotRow>, std::collections::HashSet<ExprId>) {
+    ) -> (HashMap<ExprId, DotSum>, std::collections::HashSet<ExprId>) {
         let mut uses: HashMap<ExprId, u32> = HashMap::with_capacity(order.len());
         for &e in order {
             for c in self.pool.children(e).into_iter().flatten() {
@@ -400,76 +420,77 @@ impl<'a> TapeBuilder<'a> {
                 _ => None,
             }
         };
-        // terms below each node that is a sum of terms (children first)
-        let mut count: HashMap<ExprId, usize> = HashMap::new();
-        let inner = |c: ExprId, count: &HashMap<ExprId, usize>| -> Option<usize> {
-            if term(c).is_some() {
-                Some(1)
-            } else {
-                count.get(&c).copied()
-            }
+        let is_sum = |e: ExprId| {
+            matches!(
+                self.pool.node(e),
+                Node::Bin(BinOp::Add | BinOp::Sub, ..) | Node::Un(UnOp::Neg, _)
+            )
         };
+        // a sum's own terms: below it through the sums only it reads (children first)
+        let mut own: HashMap<ExprId, usize> = HashMap::new();
         for &e in order {
-            let n = match self.pool.node(e) {
-                Node::Bin(BinOp::Add | BinOp::Sub, a, b) => {
-                    inner(a, &count).zip(inner(b, &count)).map(|(x, y)| x + y)
-                }
-                Node::Un(UnOp::Neg, a) => inner(a, &count),
-                _ => None,
-            };
-            if let Some(n) = n {
-                count.insert(e, n);
-            }
-        }
-        let (mut dot_of, mut absorbed) = (HashMap::new(), std::collections::HashSet::new());
-        // shared partial sums are walked once per sum that reads them: a bound
-        // keeps cumulative sums that are each read elsewhere from costing n²
-        let mut budget = 64 * order.len() + 100_000;
-        for &e in order.iter().rev() {
-            if absorbed.contains(&e) || count.get(&e).is_none_or(|&n| n < MIN_DOT_TERMS) {
+            if !is_sum(e) {
                 continue;
             }
-            if budget < count[&e] {
-                break;
+            let n = self
+                .pool
+                .children(e)
+                .into_iter()
+                .flatten()
+                .map(|c| {
+                    if term(c).is_some() {
+                        1
+                    } else if uses.get(&c) == Some(&1) {
+                        own.get(&c).copied().unwrap_or(0)
+                    } else {
+                        0
+                    }
+                })
+                .fold(0usize, usize::saturating_add);
+            own.insert(e, n);
+        }
+        let (mut dot_of, mut absorbed) = (HashMap::new(), std::collections::HashSet::new());
+        for &e in order.iter().rev() {
+            if absorbed.contains(&e) || own.get(&e).is_none_or(|&n| n < MIN_DOT_TERMS) {
+                continue;
             }
-            budget -= count[&e];
-            let (mut coef, mut idx) = (Vec::new(), Vec::new());
-            // depth first, left to right: the terms in the order the sum reads;
-            // a node is left out of the compiled code when only the sum reads it
-            let mut stack = vec![(e, 1.0, false)];
-            while let Some((x, sign, only_here)) = stack.pop() {
-                let only_here = x != e && only_here && uses.get(&x) == Some(&1);
+            let (mut coef, mut idx, mut rest) = (Vec::new(), Vec::new(), Vec::new());
+            // depth first, left to right: the terms in the order the sum reads them
+            let mut stack = vec![(e, 1.0)];
+            while let Some((x, sign)) = stack.pop() {
                 if x != e {
                     if let Some((c, i)) = term(x) {
                         coef.push(sign * c);
                         idx.push(i);
-                        if only_here && state(x).is_none() {
+                        if uses.get(&x) == Some(&1) && state(x).is_none() {
                             absorbed.insert(x);
                         }
                         continue;
                     }
-                    if only_here {
-                        absorbed.insert(x);
+                    if !(is_sum(x) && uses.get(&x) == Some(&1)) {
+                        rest.push((x, sign > 0.0));
+                        continue;
                     }
+                    absorbed.insert(x);
                 }
-                // the root is compiled as the dot; below it a node is the sum's
-                // alone while every node on the way down is
-                let inside = x == e || only_here;
                 match self.pool.node(x) {
                     Node::Bin(op, a, b) => {
                         let sb = if op == BinOp::Sub { -sign } else { sign };
-                        stack.push((b, sb, inside));
-                        stack.push((a, sign, inside));
+                        stack.push((b, sb));
+                        stack.push((a, sign));
                     }
-                    Node::Un(_, a) => stack.push((a, -sign, inside)),
-                    _ => unreachable!("only sums, differences and negations are counted"),
+                    Node::Un(_, a) => stack.push((a, -sign)),
+                    _ => unreachable!("only sums, differences and negations are walked"),
                 }
             }
             dot_of.insert(
                 e,
-                DotRow {
-                    coef: coef.into(),
-                    idx: idx.into(),
+                DotSum {
+                    row: DotRow {
+                        coef: coef.into(),
+                        idx: idx.into(),
+                    },
+                    rest,
                 },
             );
         }
@@ -911,10 +932,11 @@ mod tests {
                 out[k]
             );
         }
-        // balanced, chain, partial (read twice: a value of its own), shared_twice (partial's
-        // terms again and one more), the 20 pure terms of the impure sum, and the sum of the
-        // first 16 terms, a subtree `balanced` and `partial` share; `short` has 10
-        assert_eq!(tape.n_dots(), 6, "{:?}", tape.main);
+        // `balanced` (its 16 terms of its own, plus the two groups it shares with `partial`),
+        // `chain` and `impure` (plus their shared first three terms, and the sine); `partial`
+        // is the sum of two shared groups and `shared_twice` one more term, so no term is
+        // evaluated twice; `short` has 10
+        assert_eq!(tape.n_dots(), 3, "{:?}", tape.main);
     }
 
     /// Random sum-heavy DAGs: partial sums shared between sums and outputs,
@@ -989,6 +1011,73 @@ mod tests {
             with_dots >= 50,
             "only {with_dots} of 200 random DAGs made dot rows"
         );
+    }
+
+    /// Found by review (fifth session): a dot row took in every shared
+    /// partial sum below it, so prefix sums each read elsewhere (a chain's
+    /// relative coordinates) cost k terms each — 80 080 dot terms and 300×
+    /// the arithmetic for n = 400 — and a sum doubled by `s + s` counted
+    /// 2^60 paths (overflow, then an endless walk). Shared parts are now
+    /// added after the dot: no term is evaluated twice.
+    #[test]
+    fn issue6_shared_partial_sums_are_not_expanded_into_dot_rows() {
+        let mut p = Pool::new();
+        let n = 400u32;
+        let mut s = p.var(0);
+        let mut roots = Vec::new();
+        for k in 1..n {
+            let y = p.var(k);
+            s = p.add(s, y);
+            let q = p.var(n + k);
+            roots.push(p.mul(s, q));
+        }
+        // a 16-term row doubled 60 times, then the row again
+        let terms: Vec<ExprId> = (0..16u32)
+            .map(|k| {
+                let (c, y) = (p.num(k as f64 + 2.0), p.var(k));
+                p.mul(c, y)
+            })
+            .collect();
+        let s0 = p.balanced_sum(&terms);
+        let mut d = s0;
+        for _ in 0..60 {
+            d = p.add(d, d);
+        }
+        roots.push(p.add(d, s0));
+        let ys: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.1).sin()).collect();
+        let (tape, out, direct) = tape_and_direct(&p, &roots, &ys);
+        let dot_terms: usize = tape.dots.iter().map(|d| d.coef.len()).sum();
+        assert!(
+            dot_terms <= 16,
+            "only the 16-term row is a dot row, once: {dot_terms} dot terms in {} rows",
+            tape.n_dots()
+        );
+        for (k, (&o, &e)) in out.iter().zip(&direct).enumerate() {
+            assert!(
+                (o - e).abs() <= 1e-12 * e.abs().max(1.0),
+                "output {k}: {o} vs {e}"
+            );
+        }
+    }
+
+    /// A row of −0 terms sums to −0, as the arithmetic does (the sign
+    /// decides, for example, which side of atan2's branch cut a value is on).
+    #[test]
+    fn a_dot_row_of_negative_zeros_is_negative_zero() {
+        let mut p = Pool::new();
+        let terms: Vec<ExprId> = (0..16u32)
+            .map(|k| {
+                let y = p.var(k);
+                p.neg(y)
+            })
+            .collect();
+        let s = p.sum(&terms);
+        let m1 = p.num(-1.0);
+        let at = p.bin(BinOp::Atan2, s, m1);
+        let (tape, out, direct) = tape_and_direct(&p, &[s, at], &[0.0; 16]);
+        assert_eq!(tape.n_dots(), 1);
+        assert_eq!(out[0].to_bits(), direct[0].to_bits(), "−0, not +0");
+        assert_eq!(out[1], direct[1], "atan2(−0, −1) = −π");
     }
 
     #[test]

@@ -522,20 +522,39 @@ where
     /// Newton solve a restart does (the integrator's state is not touched).
     /// Where that solve does not converge the row keeps the integrator's
     /// values, counted in [`SolverStats::output_rows_interpolated`].
-    fn solve_algebraic_row(&mut self, t: f64, row: &mut [f64]) {
+    ///
+    /// Returns None for a system without algebraic unknowns, else whether
+    /// the solve converged (for [`Driver::count_row`] once the row is kept).
+    fn solve_algebraic_row(&mut self, t: f64, row: &mut [f64]) -> Option<bool> {
         if self.nd == self.n {
-            return;
+            return None;
         }
         self.y_tmp.copy_from_slice(row);
         let mut trial = std::mem::take(&mut self.y_tmp);
-        match self.make_consistent(t, &mut trial) {
-            Ok(()) => {
-                row.copy_from_slice(&trial);
-                self.stats.output_rows_solved += 1;
-            }
-            Err(_) => self.stats.output_rows_interpolated += 1,
+        let solved = self.make_consistent(t, &mut trial).is_ok();
+        if solved {
+            row.copy_from_slice(&trial);
         }
         self.y_tmp = trial;
+        Some(solved)
+    }
+
+    fn count_row(&mut self, solved: Option<bool>) {
+        match solved {
+            Some(true) => self.stats.output_rows_solved += 1,
+            Some(false) => self.stats.output_rows_interpolated += 1,
+            None => {}
+        }
+    }
+
+    /// A row at `t` with these differential states was the last one written
+    /// (a grid time that is also an event's time: its left limit is that row).
+    fn is_last_row(&self, t: f64, y: &[f64]) -> bool {
+        self.out_t.last() == Some(&t)
+            && self
+                .out_y
+                .last()
+                .is_some_and(|row| row[..self.nd] == y[..self.nd])
     }
 
     fn check_finite(&self, t: f64, y: &[f64]) -> Result<(), SolveError> {
@@ -630,6 +649,14 @@ where
                 events: self.cluster.1,
             });
         }
+        // the left limit, its algebraic part solved with the modes before the event
+        let left = if self.opts.record_events && !self.is_last_row(t, y_left) {
+            let mut row = y_left.to_vec();
+            let solved = self.solve_algebraic_row(t, &mut row);
+            Some((row, solved))
+        } else {
+            None
+        };
         let said = self.sys.handle_event(t, y, fired, time_event)?;
         let changed = said
             || y.iter()
@@ -641,15 +668,9 @@ where
             roots: fired.to_vec(),
             time_event,
         });
-        if changed && self.opts.record_events {
-            let duplicate = self.out_t.last() == Some(&t)
-                && self
-                    .out_y
-                    .last()
-                    .is_some_and(|row| row.as_slice() == y_left);
-            if !duplicate {
-                self.push_row(t, y_left);
-            }
+        if let (true, Some((row, solved))) = (changed, left) {
+            self.count_row(solved);
+            self.push_row(t, &row);
         }
         Ok(changed)
     }
@@ -926,7 +947,8 @@ where
             }
             if (tg - t_state).abs() <= slack {
                 let mut row = M::slice(s.state().y).to_vec();
-                self.solve_algebraic_row(tg, &mut row);
+                let solved = self.solve_algebraic_row(tg, &mut row);
+                self.count_row(solved);
                 self.out_y.push(row);
             } else {
                 s.interpolate_inplace(tg, &mut self.scratch).map_err(|e| {
@@ -936,7 +958,8 @@ where
                     }
                 })?;
                 let mut row = M::slice(&self.scratch).to_vec();
-                self.solve_algebraic_row(tg, &mut row);
+                let solved = self.solve_algebraic_row(tg, &mut row);
+                self.count_row(solved);
                 self.out_y.push(row);
             }
             self.out_t.push(tg);

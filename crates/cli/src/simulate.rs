@@ -612,6 +612,8 @@ fn to_json(dae: &Dae, r: &SimulationResult) -> String {
                   "newton_iterations": s.newton_iterations, "rhs_evals": s.rhs_evals,
                   "jacobian_evals": s.jacobian_evals, "lu_factorisations": s.lu_factorisations,
                   "events": s.events, "restarts": s.restarts,
+                  "output_rows_solved": s.output_rows_solved,
+                  "output_rows_interpolated": s.output_rows_interpolated,
                   "wall_time_s": s.wall_time.as_secs_f64()}
     })
     .to_string()

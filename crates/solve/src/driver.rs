@@ -414,6 +414,9 @@ struct Driver<'s, S: ?Sized, M: Backend> {
     span: f64,
     pattern: Vec<(usize, usize)>,
     atol: Vec<f64>,
+    /// `atol` scaled for consistent re-initialisation ([`NEWTON_TOL_FACTOR`]):
+    /// made once, as the solve now runs for every output row of a DAE.
+    newton_atol: Vec<f64>,
     grid: Grid,
     every_step: bool,
     out_t: Vec<f64>,
@@ -456,6 +459,7 @@ where
             nd: sys.n_differential(),
             span: opts.t_end - opts.t_start,
             pattern,
+            newton_atol: atol.iter().map(|a| NEWTON_TOL_FACTOR * a).collect(),
             atol,
             grid: Grid::new(opts),
             every_step: opts.output_interval == 0.0,
@@ -495,11 +499,7 @@ where
             t,
             y,
             NEWTON_TOL_FACTOR * self.opts.rtol,
-            &self
-                .atol
-                .iter()
-                .map(|a| NEWTON_TOL_FACTOR * a)
-                .collect::<Vec<_>>(),
+            &self.newton_atol,
             &self.pattern,
         )?;
         self.stats.rhs_evals += info.rhs_evals;

@@ -58,12 +58,23 @@ struct DotSum {
 pub(crate) struct DotRow {
     coef: Box<[f64]>,
     idx: Box<[u32]>,
+    /// The largest entry of `idx` (the interpreter checks it on every call).
+    max_idx: u32,
 }
 
 impl DotRow {
+    fn new(coef: Vec<f64>, idx: Vec<u32>) -> Self {
+        let max_idx = idx.iter().copied().max().unwrap_or(0);
+        Self {
+            coef: coef.into(),
+            idx: idx.into(),
+            max_idx,
+        }
+    }
+
     /// Largest state index the row reads.
     pub(crate) fn max_index(&self) -> u32 {
-        self.idx.iter().copied().max().unwrap_or(0)
+        self.max_idx
     }
 
     /// Σ coef[k]·y[idx[k]] in four interleaved partial sums (independent
@@ -486,10 +497,7 @@ impl<'a> TapeBuilder<'a> {
             dot_of.insert(
                 e,
                 DotSum {
-                    row: DotRow {
-                        coef: coef.into(),
-                        idx: idx.into(),
-                    },
+                    row: DotRow::new(coef, idx),
                     rest,
                 },
             );

@@ -36,10 +36,9 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use kirchhoff::cli::run_simulation;
-use kirchhoff::cli::simulate::SimulationSetup;
 use kirchhoff::flatten::{flatten, Dae};
 use kirchhoff::netlist::load_str;
+use kirchhoff::sim::{InitialMode, SimOptions};
 use kirchhoff::solve::Method;
 use kirchhoff::symbolic::{BinOp, ExprId, Leaf, Load, Node, RelOp, TapeBuilder, UnOp};
 
@@ -620,24 +619,25 @@ fn bench(n: usize, transient: bool, quick: bool) -> Row {
 
     // ---- transient
     let transient = transient.then(|| {
-        let setup = SimulationSetup {
+        let setup = SimOptions {
             t_end: 1.0,
             output_interval: 1e-3,
             rtol: 1e-6,
             atol: 1e-8,
-            method: Method::Esdirk34,
-            vars: vec!["mass1.x".into(), format!("mass{n}.x"), format!("mass{n}.v")],
+            solver: Method::Esdirk34,
+            outputs: vec!["mass1.x".into(), format!("mass{n}.x"), format!("mass{n}.v")],
+            initial: InitialMode::Given,
         };
         let mut solver_times = Vec::new();
         let (times, r) = repeat(1, 5, budget * 2, || {
-            let r = run_simulation(&dae, &setup).expect("transient");
+            let r = kirchhoff::sim::simulate(&dae, &setup).expect("transient");
             solver_times.push(r.stats.wall_time.as_secs_f64());
             r
         });
         // the same run with subnormals flushed to zero, to show their cost
         let ftz = with_ftz(|| {
             repeat(1, 5, budget * 2, || {
-                run_simulation(&dae, &setup).expect("transient")
+                kirchhoff::sim::simulate(&dae, &setup).expect("transient")
             })
         });
         let s = &r.stats;

@@ -5,8 +5,7 @@
 
 use std::time::Instant;
 
-use kirchhoff::cli::simulate::{setup, SimulateArgs};
-use kirchhoff::cli::{load, run_simulation};
+use kirchhoff::sim::{load, SimRequest};
 
 fn main() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/hydraulic");
@@ -23,16 +22,16 @@ fn main() {
     println!("|---|---:|---:|---:|---:|");
     for f in files {
         let (model, dae) = load(&f).expect("model loads");
-        let args = SimulateArgs {
-            vars: Some(Vec::new()),
-            ..SimulateArgs::for_model(&f)
+        let request = SimRequest {
+            outputs: Some(Vec::new()),
+            ..SimRequest::default()
         };
-        let s = setup(&model, &dae, &args).expect("setup");
+        let s = request.resolve(&model, &dae).expect("setup");
         let mut times = Vec::new();
         let mut last = None;
         for _ in 0..5 {
             let t0 = Instant::now();
-            let r = run_simulation(&dae, &s).expect("runs");
+            let r = kirchhoff::sim::simulate_from(&dae, &s, None, None).expect("runs");
             times.push(t0.elapsed().as_secs_f64() * 1e3);
             last = Some(r);
         }

@@ -55,11 +55,10 @@ use diffsol::{
 use nalgebra::DMatrix;
 use serde_json::{json, Value};
 
-use kirchhoff::cli::run_simulation;
-use kirchhoff::cli::simulate::{setup, SimulateArgs};
-use kirchhoff::cli::system::ModelSystem;
 use kirchhoff::flatten::flatten;
 use kirchhoff::netlist::load_str;
+use kirchhoff::sim::system::ModelSystem;
+use kirchhoff::sim::{SimRequest, Solver};
 use kirchhoff::solve::{DaeSystem, DENSE_MAX_STATES};
 
 // ------------------------------------------------------------ the problem
@@ -893,11 +892,11 @@ fn child(args: &[String]) -> Value {
     v
 }
 
-fn sim_args(model: &Path, vars: Option<Vec<String>>, t_end: Option<String>) -> SimulateArgs {
-    SimulateArgs {
+fn sim_request(outputs: Option<Vec<String>>, t_end: Option<f64>) -> SimRequest {
+    SimRequest {
         t_end,
-        vars,
-        ..SimulateArgs::for_model(model)
+        outputs,
+        ..SimRequest::default()
     }
 }
 
@@ -913,8 +912,10 @@ fn child_kirchhoff(n: usize) -> Value {
     let dae = flatten(&model).expect("flatten");
     let t2 = Instant::now();
     let names = canonical_names(n);
-    let s = setup(&model, &dae, &sim_args(&path, Some(names.clone()), None)).expect("setup");
-    let r = run_simulation(&dae, &s).expect("simulate");
+    let s = sim_request(Some(names.clone()), None)
+        .resolve(&model, &dae)
+        .expect("setup");
+    let r = kirchhoff::sim::simulate_from(&dae, &s, None, None).expect("simulate");
     let t3 = Instant::now();
     // rows at the output grid (an event instant appears twice: left and right limits)
     let mut sol = Vec::with_capacity(n_out() * names.len());
@@ -1065,12 +1066,19 @@ fn child_model(file: &str, t_end: Option<&str>, solver: Option<&str>) -> Value {
     let model = load_str(&text, &path).expect("load");
     let dae = flatten(&model).expect("flatten");
     let t1 = Instant::now();
-    let args = SimulateArgs {
-        solver: solver.map(String::from),
-        ..sim_args(&path, None, t_end.map(String::from))
+    let request = SimRequest {
+        solver: solver.map(|s| s.parse::<Solver>().expect("a solver name")),
+        ..sim_request(
+            None,
+            t_end.map(|t| {
+                kirchhoff::netlist::parse_quantity(t)
+                    .expect("t_end, a time")
+                    .0
+            }),
+        )
     };
-    let s = setup(&model, &dae, &args).expect("setup");
-    let r = run_simulation(&dae, &s).expect("simulate");
+    let s = request.resolve(&model, &dae).expect("setup");
+    let r = kirchhoff::sim::simulate_from(&dae, &s, None, None).expect("simulate");
     let st = &r.stats;
     json!({"load_flatten_s": (t1 - t0).as_secs_f64(), "total_s": t0.elapsed().as_secs_f64(),
            "states": dae.size(), "steps": st.steps, "rejected": st.rejected_steps, "rhs": st.rhs_evals,

@@ -139,7 +139,7 @@ fn friction_creates_several_coupled_instabilities() {
 
 #[test]
 fn transient_from_equilibrium_grows_at_the_unstable_eigenvalue() {
-    let (model, dae) = kirchhoff::cli::load(&path()).expect("loads");
+    let (model, dae) = kirchhoff::sim::load(&path()).expect("loads");
     let ms = modes_of(&dae);
     let top = ms
         .iter()
@@ -148,15 +148,8 @@ fn transient_from_equilibrium_grows_at_the_unstable_eigenvalue() {
         .expect("an unstable mode");
     // 40 ms: the kick has passed and the fastest whirl dominates (debug-profile test time);
     // the model starts from its static equilibrium (`"initial": "equilibrium"`)
-    let r = common::simulate_loaded(
-        &path(),
-        &model,
-        &dae,
-        Some(0.04),
-        Some(5e-5),
-        Some(&["S2_y.x"]),
-    )
-    .expect("the transient runs");
+    let r = common::simulate_loaded(&model, &dae, Some(0.04), Some(5e-5), Some(&["S2_y.x"]))
+        .expect("the transient runs");
     let x = r.column("S2_y.x").expect("output");
     let window = |a: f64, b: f64| -> Vec<(f64, f64)> {
         r.time
@@ -238,17 +231,9 @@ fn separating_contact_has_the_same_equilibrium_and_modes() {
 /// 1 rad by 0.1 s (docs/models/chevillot_70dof.md).
 #[test]
 fn separating_contact_saturates_the_whirl() {
-    let path = common::workspace_path(SEPARATING);
     let (model, dae) = common::brake::load_with(SEPARATING, &[]);
-    let r = common::simulate_loaded(
-        &path,
-        &model,
-        &dae,
-        Some(0.3),
-        Some(1e-4),
-        Some(&["S2_th.phi"]),
-    )
-    .expect("the 0.3 s transient runs");
+    let r = common::simulate_loaded(&model, &dae, Some(0.3), Some(1e-4), Some(&["S2_th.phi"]))
+        .expect("the 0.3 s transient runs");
     let x = r.column("S2_th.phi").expect("output");
     let p2p = |a: f64, b: f64| common::brake::mean_and_p2p(&r, x, a, b).1;
     let (early, middle, late) = (p2p(0.02, 0.03), p2p(0.1, 0.15), p2p(0.25, 0.3));

@@ -24,9 +24,8 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use kirchhoff::analysis::{equilibrium, linearize, modes, EquilibriumOptions, Mode};
-use kirchhoff::cli::simulate::{setup, SimulateArgs};
-use kirchhoff::cli::{run_simulation, SimulationResult};
 use kirchhoff::flatten::Dae;
+use kirchhoff::sim::{SimRequest, SimResult};
 
 const SINGLE: &str = "models/brakes/liu_squeal.json";
 const PAIR: &str = "models/brakes/liu_squeal_pair.json";
@@ -52,7 +51,7 @@ fn path(rel: &str) -> std::path::PathBuf {
 }
 
 fn load(rel: &str, overrides: &[(&str, f64)]) -> (kirchhoff::netlist::Model, Dae) {
-    let (m, mut dae) = kirchhoff::cli::load(&path(rel)).expect("model loads");
+    let (m, mut dae) = kirchhoff::sim::load(&path(rel)).expect("model loads");
     set(&mut dae, overrides);
     (m, dae)
 }
@@ -394,20 +393,16 @@ fn torsional_stiffness_destabilises_the_squeal_mode_as_in_fig_4() {
     );
 }
 
-fn simulate(
-    m: &kirchhoff::netlist::Model,
-    dae: &Dae,
-    t_end: f64,
-    vars: &[&str],
-) -> SimulationResult {
-    let args = SimulateArgs {
-        t_end: Some(t_end.to_string()),
-        output_interval: Some("1e-4".into()),
-        vars: Some(vars.iter().map(|s| s.to_string()).collect()),
-        ..SimulateArgs::for_model(PULSE)
+fn simulate(m: &kirchhoff::netlist::Model, dae: &Dae, t_end: f64, vars: &[&str]) -> SimResult {
+    let request = SimRequest {
+        t_end: Some(t_end),
+        output_interval: Some(1e-4),
+        outputs: Some(vars.iter().map(|s| s.to_string()).collect()),
+        ..SimRequest::default()
     };
-    let s = setup(m, dae, &args).expect("simulation setup");
-    run_simulation(dae, &s).expect("simulation runs")
+    let s = request.resolve(m, dae).expect("simulation setup");
+    // from the start values whatever the model's `initial` says
+    kirchhoff::sim::simulate_from(dae, &s, None, None).expect("simulation runs")
 }
 
 /// Frequency [Hz] of the largest peak of the Hann-windowed, mean-removed

@@ -354,7 +354,7 @@ fn annular_contact_without_rotor_port_needs_the_wheel_speed() {
     }"#;
     let path = std::env::temp_dir().join(format!("annular_no_wrotor_{}.json", std::process::id()));
     std::fs::write(&path, netlist).unwrap();
-    let err = kirchhoff::cli::load(&path).err().map(|e| e.to_string());
+    let err = kirchhoff::sim::load(&path).err().map(|e| e.to_string());
     std::fs::remove_file(&path).ok();
     let err = err.expect("a contact with no rotor spin and no w_rotor is refused");
     assert!(
@@ -529,7 +529,7 @@ fn printed_rod_law_gives_the_papers_pressure_trend() {
     // (P/P_max > 0.2: rising Hopf point; lower pressure: smaller unstable zone)
     let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("models/brakes/sinou_whirl_printed_rod.json");
-    let (_, dae) = kirchhoff::cli::load(&path).expect("the printed-law variant loads");
+    let (_, dae) = kirchhoff::sim::load(&path).expect("the printed-law variant loads");
     let onset = |p: f64| {
         whirl_onset(&dae, &[("P", p)], 1.5)
             .unwrap_or_else(|| panic!("printed law: whirl below μ = 1.5 at P = {p}"))
@@ -556,7 +556,7 @@ fn printed_rod_law_gives_the_papers_pressure_trend() {
     );
     let tmp = std::env::temp_dir().join(format!("sinou_printed_rod_{}.json", std::process::id()));
     std::fs::write(&tmp, rod).unwrap();
-    let loaded = kirchhoff::cli::load(&tmp);
+    let loaded = kirchhoff::sim::load(&tmp);
     std::fs::remove_file(&tmp).ok();
     let (_, conservative) = loaded.expect("the rod-law twin loads");
     for p in [3e6, 9e6] {

@@ -15,7 +15,7 @@ fn model(rel: &str) -> PathBuf {
 }
 
 fn equations(rel: &str) -> String {
-    let (_, dae) = kirchhoff::cli::load(&model(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
+    let (_, dae) = kirchhoff::sim::load(&model(rel)).unwrap_or_else(|e| panic!("{rel}: {e}"));
     kirchhoff::cli::equations_text(&dae, false)
 }
 
@@ -52,7 +52,7 @@ fn equations_rotational_coupled_clutches() {
 
 #[test]
 fn raw_only_is_the_first_part_of_the_full_text() {
-    let (_, dae) = kirchhoff::cli::load(&model("models/examples/mass_spring.json")).unwrap();
+    let (_, dae) = kirchhoff::sim::load(&model("models/examples/mass_spring.json")).unwrap();
     let raw = kirchhoff::cli::equations_text(&dae, true);
     let full = kirchhoff::cli::equations_text(&dae, false);
     assert!(raw.starts_with("# flattened system ("), "{raw}");

@@ -157,7 +157,7 @@ fn path() -> PathBuf {
 }
 
 fn load(op: &Op) -> (Model, Dae) {
-    let (model, mut dae) = kirchhoff::cli::load(&path()).expect("model loads");
+    let (model, mut dae) = kirchhoff::sim::load(&path()).expect("model loads");
     dae.set_params(&op.overrides()).expect("parameters exist");
     (model, dae)
 }
@@ -207,8 +207,7 @@ struct Response {
 
 fn response(op: &Op) -> Response {
     let (model, dae) = load(op);
-    let r = common::simulate_loaded(&path(), &model, &dae, Some(0.5), None, None)
-        .expect("transient runs");
+    let r = common::simulate_loaded(&model, &dae, Some(0.5), None, None).expect("transient runs");
     let last = |name: &str| -> Vec<f64> {
         let col = r.column(name).expect("output column");
         r.time

@@ -14,7 +14,7 @@ const K3: f64 = 10e3;
 
 fn model(c: f64) -> kirchhoff::flatten::Dae {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/friction/hoffmann_2dof.json");
-    let (_, mut dae) = kirchhoff::cli::load(&path).expect("model loads");
+    let (_, mut dae) = kirchhoff::sim::load(&path).expect("model loads");
     dae.set_params(&[("c".to_string(), c)]).unwrap();
     dae
 }

@@ -7,8 +7,7 @@
 
 use std::path::Path;
 
-use kirchhoff::cli::simulate::SimulationSetup;
-use kirchhoff::cli::{run_simulation, SimulationResult};
+use kirchhoff::sim::{InitialMode, SimOptions, SimResult};
 use kirchhoff::solve::Method;
 
 const RHO: f64 = 1050.0;
@@ -21,31 +20,26 @@ fn flatten(json: &str) -> kirchhoff::flatten::Dae {
     kirchhoff::flatten::flatten(&model).expect("model flattens")
 }
 
-fn run_with(
-    json: &str,
-    t_end: f64,
-    n_out: usize,
-    tol: (f64, f64),
-    vars: &[&str],
-) -> SimulationResult {
+fn run_with(json: &str, t_end: f64, n_out: usize, tol: (f64, f64), vars: &[&str]) -> SimResult {
     let dae = flatten(json);
-    let setup = SimulationSetup {
+    let setup = SimOptions {
         t_end,
         output_interval: t_end / n_out as f64,
         rtol: tol.0,
         atol: tol.1,
-        method: Method::Esdirk34,
-        vars: vars.iter().map(|s| s.to_string()).collect(),
+        solver: Method::Esdirk34,
+        outputs: vars.iter().map(|s| s.to_string()).collect(),
+        initial: InitialMode::Given,
     };
-    run_simulation(&dae, &setup).expect("simulation runs")
+    kirchhoff::sim::simulate(&dae, &setup).expect("simulation runs")
 }
 
-fn run(json: &str, t_end: f64, vars: &[&str]) -> SimulationResult {
+fn run(json: &str, t_end: f64, vars: &[&str]) -> SimResult {
     run_with(json, t_end, 400, (1e-10, 1e-12), vars)
 }
 
 /// The value of `name` at the output row nearest to `t`.
-fn at(r: &SimulationResult, name: &str, t: f64) -> f64 {
+fn at(r: &SimResult, name: &str, t: f64) -> f64 {
     let k = r
         .time
         .iter()
@@ -56,7 +50,7 @@ fn at(r: &SimulationResult, name: &str, t: f64) -> f64 {
     r.column(name).unwrap_or_else(|| panic!("no column {name}"))[k]
 }
 
-fn last(r: &SimulationResult, name: &str) -> f64 {
+fn last(r: &SimResult, name: &str) -> f64 {
     *r.column(name)
         .unwrap_or_else(|| panic!("no column {name}"))
         .last()

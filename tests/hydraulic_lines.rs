@@ -6,9 +6,8 @@ mod common;
 use std::f64::consts::PI;
 use std::path::Path;
 
-use kirchhoff::cli::run_simulation;
-use kirchhoff::cli::simulate::{SimulationResult, SimulationSetup};
 use kirchhoff::flatten::Dae;
+use kirchhoff::sim::{InitialMode, SimOptions, SimResult};
 use kirchhoff::solve::Method;
 use nalgebra::DMatrix;
 
@@ -29,16 +28,17 @@ fn flatten(json: &str) -> Dae {
     kirchhoff::flatten::flatten(&model).unwrap_or_else(|e| panic!("{e}\n{json}"))
 }
 
-fn simulate(dae: &Dae, t_end: f64, dt: f64, vars: &[&str]) -> SimulationResult {
-    let setup = SimulationSetup {
+fn simulate(dae: &Dae, t_end: f64, dt: f64, vars: &[&str]) -> SimResult {
+    let setup = SimOptions {
         t_end,
         output_interval: dt,
         rtol: 1e-8,
         atol: 1e-10,
-        method: Method::Esdirk34,
-        vars: vars.iter().map(|v| v.to_string()).collect(),
+        solver: Method::Esdirk34,
+        outputs: vars.iter().map(|v| v.to_string()).collect(),
+        initial: InitialMode::Given,
     };
-    run_simulation(dae, &setup).unwrap()
+    kirchhoff::sim::simulate(dae, &setup).unwrap()
 }
 
 /// The DAE's Jacobian dF/dy at (t, y), dense.

@@ -19,14 +19,14 @@ use common::{shipped_models, simulate_loaded, workspace_path};
 /// differences, scaled by the row's largest entry (both in nominal units), with
 /// the place it occurs; `None` when every entry agrees.
 fn check(path: &Path) -> Result<Option<String>, String> {
-    let (model, dae) = kirchhoff::cli::load(path).map_err(|e| e.to_string())?;
-    let args = kirchhoff::cli::simulate::SimulateArgs::for_model(path);
+    let (model, dae) = kirchhoff::sim::load(path).map_err(|e| e.to_string())?;
     // a model without an experiment runs 0.1 s in the zoo
-    let t_end = kirchhoff::cli::simulate::setup(&model, &dae, &args)
+    let t_end = kirchhoff::sim::SimRequest::default()
+        .resolve(&model, &dae)
         .map(|s| s.t_end)
         .unwrap_or(0.1);
     let t = (0.2 * t_end).min(0.2);
-    let r = simulate_loaded(path, &model, &dae, Some(t), None, Some(&[]))?;
+    let r = simulate_loaded(&model, &dae, Some(t), None, Some(&[]))?;
     let (y, p) = (r.final_state.clone(), r.final_p.clone());
     let n = dae.size();
     let mut regs = vec![0.0; dae.scratch_len().max(1)];

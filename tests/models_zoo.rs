@@ -29,12 +29,12 @@ fn run(path: &Path, rel: &str) -> Option<String> {
         }
     }
     let start = Instant::now();
-    let (model, dae) = match kirchhoff::cli::load(path) {
+    let (model, dae) = match kirchhoff::sim::load(path) {
         Ok(md) => md,
         Err(e) => return Some(format!("check failed: {e}")),
     };
     let t_end = model.experiment.t_end.is_none().then_some(DEFAULT_T_END);
-    let result = match simulate_loaded(path, &model, &dae, t_end, None, None) {
+    let result = match simulate_loaded(&model, &dae, t_end, None, None) {
         Ok(r) => r,
         Err(e) => return Some(format!("simulate failed: {e}")),
     };

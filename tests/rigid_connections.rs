@@ -4,22 +4,22 @@
 
 use std::path::Path;
 
-use kirchhoff::cli::simulate::SimulationSetup;
-use kirchhoff::cli::{run_simulation, SimulationResult};
+use kirchhoff::sim::{InitialMode, SimOptions, SimResult};
 use kirchhoff::solve::Method;
 
-fn run(json: &str, t_end: f64, vars: &[&str]) -> SimulationResult {
+fn run(json: &str, t_end: f64, vars: &[&str]) -> SimResult {
     let model = kirchhoff::netlist::load_str(json, Path::new("test.json")).expect("netlist loads");
     let dae = kirchhoff::flatten::flatten(&model).expect("model flattens");
-    let setup = SimulationSetup {
+    let setup = SimOptions {
         t_end,
         output_interval: t_end / 200.0,
         rtol: 1e-9,
         atol: 1e-11,
-        method: Method::Esdirk34,
-        vars: vars.iter().map(|s| s.to_string()).collect(),
+        solver: Method::Esdirk34,
+        outputs: vars.iter().map(|s| s.to_string()).collect(),
+        initial: InitialMode::Given,
     };
-    run_simulation(&dae, &setup).expect("simulation runs")
+    kirchhoff::sim::simulate(&dae, &setup).expect("simulation runs")
 }
 
 #[test]

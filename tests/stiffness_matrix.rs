@@ -3,8 +3,7 @@
 
 use std::path::Path;
 
-use kirchhoff::cli::run_simulation;
-use kirchhoff::cli::simulate::SimulationSetup;
+use kirchhoff::sim::{InitialMode, SimOptions};
 use kirchhoff::solve::Method;
 
 #[test]
@@ -18,15 +17,16 @@ fn two_masses_on_a_stiffness_matrix_follow_their_normal_modes() {
       "connections": [["m1.a", "K.p1"], ["m2.a", "K.p2"]] }"#;
     let model = kirchhoff::netlist::load_str(json, Path::new("two_dof.json")).unwrap();
     let dae = kirchhoff::flatten::flatten(&model).unwrap();
-    let setup = SimulationSetup {
+    let setup = SimOptions {
         t_end: 0.5,
         output_interval: 0.005,
         rtol: 1e-10,
         atol: 1e-12,
-        method: Method::Esdirk34,
-        vars: vec!["m1.x".into(), "m2.x".into()],
+        solver: Method::Esdirk34,
+        outputs: vec!["m1.x".into(), "m2.x".into()],
+        initial: InitialMode::Given,
     };
-    let r = run_simulation(&dae, &setup).unwrap();
+    let r = kirchhoff::sim::simulate(&dae, &setup).unwrap();
     // K = 1000·[[2, −1], [−1, 1]], M = I: λ = 1000·(3 ∓ √5)/2, eigenvectors (1, φ) with φ = 2 − λ/1000
     let s5 = 5f64.sqrt();
     let modes: Vec<(f64, [f64; 2])> = [(3.0 - s5) / 2.0, (3.0 + s5) / 2.0]

@@ -3,9 +3,9 @@
 //! reaches, and the brake-torque statistics of the liette2009 tables.
 
 use kirchhoff::analysis::{equilibrium, linearize, modes, EquilibriumOptions, Mode};
-use kirchhoff::cli::SimulationResult;
 use kirchhoff::flatten::Dae;
 use kirchhoff::netlist::Model;
+use kirchhoff::sim::SimResult;
 
 use super::{simulate_loaded, workspace_path};
 
@@ -13,7 +13,7 @@ use super::{simulate_loaded, workspace_path};
 /// its parameters (model parameters or `component.param`, SI values).
 pub fn load_with(relative: &str, overrides: &[(&str, f64)]) -> (Model, Dae) {
     let path = workspace_path(relative);
-    let (m, mut dae) = kirchhoff::cli::load(&path)
+    let (m, mut dae) = kirchhoff::sim::load(&path)
         .unwrap_or_else(|e| panic!("{relative} loads and flattens: {e}"));
     let o: Vec<(String, f64)> = overrides.iter().map(|(n, v)| (n.to_string(), *v)).collect();
     dae.set_params(&o)
@@ -51,22 +51,9 @@ pub fn modes_of(dae: &Dae) -> Vec<Mode> {
 }
 
 /// Simulate a loaded model to `t_end` with 1 ms output, keeping `vars`.
-pub fn simulate_to(
-    relative: &str,
-    m: &Model,
-    dae: &Dae,
-    t_end: f64,
-    vars: &[&str],
-) -> SimulationResult {
-    simulate_loaded(
-        &workspace_path(relative),
-        m,
-        dae,
-        Some(t_end),
-        Some(1e-3),
-        Some(vars),
-    )
-    .unwrap_or_else(|e| panic!("{relative} simulates to {t_end} s: {e}"))
+pub fn simulate_to(relative: &str, m: &Model, dae: &Dae, t_end: f64, vars: &[&str]) -> SimResult {
+    simulate_loaded(m, dae, Some(t_end), Some(1e-3), Some(vars))
+        .unwrap_or_else(|e| panic!("{relative} simulates to {t_end} s: {e}"))
 }
 
 /// Eigenvalues of the model linearised at the state its transient reaches at
@@ -103,7 +90,7 @@ pub fn modes_at(
 
 /// Mean and peak-to-peak of a signal over `t_from..=t_to` (sample statistics
 /// on the 1 ms output grid, as the thesis's MATLAB script did).
-pub fn mean_and_p2p(r: &SimulationResult, values: &[f64], t_from: f64, t_to: f64) -> (f64, f64) {
+pub fn mean_and_p2p(r: &SimResult, values: &[f64], t_from: f64, t_to: f64) -> (f64, f64) {
     let w: Vec<f64> = r
         .time
         .iter()
@@ -118,7 +105,7 @@ pub fn mean_and_p2p(r: &SimulationResult, values: &[f64], t_from: f64, t_to: f64
 }
 
 /// The sum of two output columns (the brake torque of two pads).
-pub fn column_sum(r: &SimulationResult, a: &str, b: &str) -> Vec<f64> {
+pub fn column_sum(r: &SimResult, a: &str, b: &str) -> Vec<f64> {
     let (ca, cb) = (
         r.column(a).unwrap_or_else(|| panic!("output {a}")),
         r.column(b).unwrap_or_else(|| panic!("output {b}")),

@@ -18,10 +18,9 @@ pub mod brake;
 
 use std::path::{Path, PathBuf};
 
-use kirchhoff::cli::simulate::{initial_state, run_simulation_from, setup, SimulateArgs};
-use kirchhoff::cli::{load, SimulationResult};
 use kirchhoff::flatten::Dae;
 use kirchhoff::netlist::Model;
+use kirchhoff::sim::{load, SimRequest, SimResult};
 
 /// Relative size of the tube (csv-compare's default and the MSL convention).
 pub const TOL: f64 = 2e-3;
@@ -303,36 +302,34 @@ pub fn shipped_models() -> Vec<PathBuf> {
 
 /// Simulate a model file as `kirchhoff simulate` does: the model's experiment,
 /// with `t_end` / `output_interval` / `vars` overriding it when given. Errors come
-/// back as the message `kirchhoff` would print.
+/// back as the library's message (settings named as `SimRequest` fields).
 pub fn simulate_file(
     model: &Path,
     t_end: Option<f64>,
     output_interval: Option<f64>,
     vars: Option<&[&str]>,
-) -> Result<SimulationResult, String> {
+) -> Result<SimResult, String> {
     let (m, dae) = load(model).map_err(|e| e.to_string())?;
-    simulate_loaded(model, &m, &dae, t_end, output_interval, vars)
+    simulate_loaded(&m, &dae, t_end, output_interval, vars)
 }
 
-/// [`simulate_file`] for a model already loaded and flattened from `path`.
+/// [`simulate_file`] for a model already loaded and flattened.
 pub fn simulate_loaded(
-    path: &Path,
     model: &Model,
     dae: &Dae,
     t_end: Option<f64>,
     output_interval: Option<f64>,
     vars: Option<&[&str]>,
-) -> Result<SimulationResult, String> {
-    let args = SimulateArgs {
-        t_end: t_end.map(|t| t.to_string()),
-        output_interval: output_interval.map(|dt| dt.to_string()),
-        vars: vars.map(|v| v.iter().map(|s| s.to_string()).collect()),
-        ..SimulateArgs::for_model(path)
+) -> Result<SimResult, String> {
+    let request = SimRequest {
+        t_end,
+        output_interval,
+        outputs: vars.map(|v| v.iter().map(|s| s.to_string()).collect()),
+        ..SimRequest::default()
     };
-    let setup = setup(model, dae, &args).map_err(|e| e.to_string())?;
+    let opts = request.resolve(model, dae).map_err(|e| e.to_string())?;
     // from the static equilibrium when the model asks for it, as `kirchhoff simulate` does
-    let start = initial_state(model, dae, None).map_err(|e| e.to_string())?;
-    run_simulation_from(dae, &setup, start).map_err(|e| e.to_string())
+    kirchhoff::sim::simulate(dae, &opts).map_err(|e| e.to_string())
 }
 
 /// The reference's stop time and its equidistant output interval (the grid
@@ -358,7 +355,7 @@ pub fn simulate_on_reference_grid(
     model: &Path,
     reference: &Csv,
     vars: &[&str],
-) -> Result<SimulationResult, String> {
+) -> Result<SimResult, String> {
     let (t_end, interval) = reference_grid(reference);
     simulate_file(model, Some(t_end), Some(interval), Some(vars))
 }

@@ -57,7 +57,8 @@ pub fn run(data: &[u8]) -> Result<Outcome, FuzzError> {
     let model = kirchhoff_netlist::load_str(text, Path::new(ORIGIN)).map_err(CliError::from)?;
     let dae = kirchhoff_flatten::flatten(&model).map_err(CliError::from)?;
     if let Some(outs) = &model.outputs {
-        crate::simulate::check_output_names(&dae, outs).map_err(FuzzError::from)?;
+        kirchhoff_sim::check_output_names(&dae, outs)
+            .map_err(|e| FuzzError::from(crate::CliError::from(e)))?;
     }
     let y = dae.y0();
     let mut regs = vec![0.0; dae.scratch_len()];

@@ -14,7 +14,6 @@ pub mod linear;
 mod plot;
 pub mod post;
 pub mod simulate;
-pub mod system;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -23,7 +22,8 @@ use clap::{Parser, Subcommand};
 use kirchhoff_flatten::{Dae, FlattenError};
 use kirchhoff_netlist::{Model, NetlistError};
 
-pub use simulate::{run_simulation, SimulationResult};
+pub use kirchhoff_sim::equations_text;
+use kirchhoff_sim::{Origin, Setting, SimError};
 
 /// Everything that ends a command unsuccessfully.
 #[derive(Debug, thiserror::Error)]
@@ -81,6 +81,81 @@ pub enum CliError {
     FlagNotApplicable { flag: String, method: String },
     #[error("numerical failure: {what} overflowed to a non-finite value")]
     NonFiniteOutput { what: String },
+}
+
+/// The command line names a setting by its flag.
+fn flag_of(origin: Origin) -> String {
+    match origin {
+        Origin::Model(path) => path,
+        Origin::Given(s) => match s {
+            Setting::TEnd => "--t-end",
+            Setting::OutputInterval => "--output-interval",
+            Setting::Rtol => "--rtol",
+            Setting::Atol => "--atol",
+            Setting::Solver => "--solver",
+            Setting::Initial => "--initial",
+            Setting::Outputs => "--vars",
+        }
+        .to_string(),
+    }
+}
+
+impl From<SimError> for CliError {
+    /// The library's errors in the command line's terms (flags for settings, `--set NAME`
+    /// for overrides); the messages are the ones the command has always printed.
+    fn from(e: SimError) -> Self {
+        match e {
+            SimError::Netlist(e) => CliError::Netlist(e),
+            SimError::Flatten(e) => CliError::Flatten(e),
+            SimError::Setting { origin, message } => CliError::Flag {
+                flag: flag_of(origin),
+                message,
+            },
+            SimError::NoEndTime => CliError::Flag {
+                flag: "--t-end".into(),
+                message: "the model has no experiment.t_end; give --t-end".into(),
+            },
+            SimError::UnknownOutput {
+                origin,
+                name,
+                suggestion,
+            } => CliError::Flatten(FlattenError::UnknownOutput {
+                path: flag_of(origin),
+                name,
+                suggestion,
+            }),
+            SimError::NotComputable { name } => CliError::Flag {
+                flag: "--vars".into(),
+                message: format!("`{name}` cannot be computed"),
+            },
+            SimError::UnknownParameter { name, known } => {
+                CliError::Flatten(FlattenError::UnknownOverride {
+                    path: format!("--set {name}"),
+                    name,
+                    known,
+                })
+            }
+            SimError::StructuralParameter { name } => {
+                CliError::Flatten(FlattenError::StructuralOverride {
+                    flag: format!("--set {name}"),
+                    name,
+                })
+            }
+            SimError::OverrideValue { name, message } => CliError::Flag {
+                flag: format!("--set {name}"),
+                message,
+            },
+            SimError::InitialEquilibrium { source } => CliError::Analysis {
+                flag: "--initial equilibrium".into(),
+                source,
+            },
+            SimError::Solve { source, .. } => CliError::Numerical(source),
+            SimError::NonFinite { t, message, .. } => CliError::NonFinite { t, message },
+            SimError::Interrupted { t, .. } => {
+                CliError::Numerical(kirchhoff_solve::SolveError::Interrupted { t })
+            }
+        }
+    }
 }
 
 impl CliError {
@@ -228,9 +303,7 @@ pub fn main() -> ExitCode {
 }
 
 pub fn load(path: &Path) -> Result<(Model, Dae), CliError> {
-    let model = kirchhoff_netlist::load_file(path)?;
-    let dae = kirchhoff_flatten::flatten(&model)?;
-    Ok((model, dae))
+    Ok(kirchhoff_sim::load(path)?)
 }
 
 pub fn run(cli: Cli) -> Result<(), CliError> {
@@ -238,7 +311,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Check { model, json } => {
             let (m, dae) = load(&model)?;
             if let Some(outs) = &m.outputs {
-                simulate::check_output_names(&dae, outs)?;
+                kirchhoff_sim::check_output_names(&dae, outs)?;
             }
             let i = &dae.info;
             if json {
@@ -290,32 +363,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             json,
         } => linear::modes_command(&model, at, at_time, from_time, &set, max_freq, json),
     }
-}
-
-/// The text of `kirchhoff equations`.
-pub fn equations_text(dae: &Dae, raw_only: bool) -> String {
-    let raw = dae.printed_raw();
-    let mut s = String::new();
-    s.push_str(&format!(
-        "# flattened system ({} equations, as the components and connections emit them)\n",
-        raw.len()
-    ));
-    for e in &raw {
-        s.push_str(e);
-        s.push('\n');
-    }
-    if !raw_only {
-        let i = &dae.info;
-        s.push_str(&format!(
-            "\n# simplified system: {} states, {} algebraic unknowns ({} aliases eliminated, {} blocks, largest {})\n",
-            i.states, i.algebraics, i.aliases_eliminated, i.blocks, i.largest_block
-        ));
-        for e in &dae.printed() {
-            s.push_str(e);
-            s.push('\n');
-        }
-    }
-    s
 }
 
 fn library(

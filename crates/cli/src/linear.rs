@@ -4,9 +4,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use kirchhoff_analysis::{equilibrium, linearize, modes, EquilibriumOptions};
-use kirchhoff_flatten::Dae;
 
-use crate::simulate::SimulateArgs;
 use crate::CliError;
 
 fn flag_time(flag: &str, s: &Option<String>) -> Result<f64, CliError> {
@@ -23,39 +21,6 @@ fn flag_time(flag: &str, s: &Option<String>) -> Result<f64, CliError> {
     }
 }
 
-/// Every variable of the model at a point.
-pub fn variable_values(dae: &Dae, t: f64, y: &[f64], p: &[f64]) -> Vec<(String, f64)> {
-    let names: Vec<String> = dae.variables.keys().cloned().collect();
-    let Ok(tape) = dae.output_tape(&names) else {
-        return Vec::new();
-    };
-    let mut regs = vec![0.0; tape.n_registers().max(dae.scratch_len()).max(1)];
-    let modes = dae.relations_now(t, y, p, &mut regs);
-    let mut out = vec![0.0; names.len()];
-    tape.eval(t, y, p, Some(&modes), &mut regs, &mut out);
-    names.into_iter().zip(out).collect()
-}
-
-/// The state and parameter vector (with its discrete part) the transient from the model's
-/// start reaches at `t`, as `kirchhoff simulate --t-end t` computes it.
-fn transient_state_at(
-    model: &Path,
-    m: &kirchhoff_netlist::Model,
-    dae: &kirchhoff_flatten::Dae,
-    t: f64,
-) -> Result<(Vec<f64>, Vec<f64>), CliError> {
-    let args = SimulateArgs {
-        t_end: Some(t.to_string()),
-        output_interval: Some(t.to_string()),
-        vars: Some(Vec::new()),
-        ..SimulateArgs::for_model(model)
-    };
-    let setup = crate::simulate::setup(m, dae, &args)?;
-    let start = crate::simulate::initial_state(m, dae, None)?;
-    let r = crate::simulate::run_simulation_from(dae, &setup, start)?;
-    Ok((r.final_state, r.final_p))
-}
-
 pub fn equilibrium_command(
     model: &Path,
     t: Option<String>,
@@ -70,7 +35,7 @@ pub fn equilibrium_command(
     let (t, y_start, p) = match &from_time {
         Some(_) => {
             let t_from = flag_time("--from-time", &from_time)?;
-            let (y, p) = transient_state_at(model, &m, &dae, t_from)?;
+            let (y, p) = kirchhoff_sim::state_at(&m, &dae, t_from)?;
             let t = if t.is_some() {
                 flag_time("--t", &t)?
             } else {
@@ -110,7 +75,7 @@ pub fn equilibrium_command(
             });
         }
     };
-    let values = variable_values(&dae, t, &eq.y, &p);
+    let values = kirchhoff_sim::variable_values(&dae, t, &eq.y, &p);
     if json {
         let mut map = serde_json::Map::new();
         for (n, v) in &values {
@@ -161,14 +126,14 @@ pub fn modes_command(
     let (t, y, p, kind) = match &at_time {
         Some(_) => {
             let t = flag_time("--at-time", &at_time)?;
-            let (y, p) = transient_state_at(model, &m, &dae, t)?;
+            let (y, p) = kirchhoff_sim::state_at(&m, &dae, t)?;
             (t, y, p, "time")
         }
         None => {
             let (t, y_start, p) = match &from_time {
                 Some(_) => {
                     let t = flag_time("--from-time", &from_time)?;
-                    let (y, p) = transient_state_at(model, &m, &dae, t)?;
+                    let (y, p) = kirchhoff_sim::state_at(&m, &dae, t)?;
                     (t, y, p)
                 }
                 None => (0.0, dae.y0(), dae.p.clone()),
@@ -369,65 +334,25 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
         None => None,
     };
     // with --from-time every point runs its own transient (its parameters change where the
-    // contacts close and the seals slip) and starts Newton from where that transient got to.
-    // The transient reads the parameters from its Dae, so each worker takes one from a pool
-    // (flattened again only when the pool is empty: once per thread)
-    let spare: std::sync::Mutex<Vec<Dae>> = std::sync::Mutex::new(Vec::new());
-    let transient = |p: &[f64]| -> Result<(Vec<f64>, Vec<f64>), String> {
-        let t = t_from.unwrap_or(0.0);
-        let taken = spare.lock().ok().and_then(|mut v| v.pop());
-        let mut at_point = match taken {
-            Some(d) => d,
-            None => crate::load(&args.model)
-                .map(|(_, d)| d)
-                .map_err(|e| e.to_string())?,
-        };
-        at_point.p = p.to_vec();
-        let r = transient_state_at(&args.model, &m, &at_point, t)
-            .map_err(|e| format!("the transient to --from-time {t}: {e}"));
-        if let Ok(mut v) = spare.lock() {
-            v.push(at_point);
-        }
-        r
-    };
+    // contacts close and the seals slip) and starts Newton from where that transient got to
+    let starts = kirchhoff_sim::SweepStarts::new(&m, &dae, t_from);
     let stop = interrupt_flag();
-    let y0 = dae.y0();
-    let start = match t_from {
-        Some(t) => kirchhoff_analysis::SweepStart::State {
-            t,
-            state: &transient,
-        },
-        None => kirchhoff_analysis::SweepStart::Continue(&y0),
-    };
-    let lines: Vec<Vec<Result<kirchhoff_analysis::SweepPoint, String>>> = if ranges.len() == 1 {
-        vec![kirchhoff_analysis::sweep_line_with(
-            &dae,
-            &names,
-            &[],
-            &ranges[0].1,
-            start,
-            stop,
-        )]
-    } else {
-        let bar = indicatif::ProgressBar::new(ranges[1].1.len() as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} lines ({elapsed} elapsed, {eta} left)",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        let tick = || bar.inc(1);
-        let grid = kirchhoff_analysis::sweep_grid_with(
-            &dae,
-            &names,
-            &ranges[0].1,
-            &ranges[1].1,
-            start,
-            &tick,
-            stop,
-        );
-        bar.finish_and_clear();
-        grid
+    let lines = match ranges.get(1) {
+        None => kirchhoff_sim::sweep(&starts, &names, &ranges[0].1, None, &|| {}, stop),
+        Some((_, second)) => {
+            let bar = indicatif::ProgressBar::new(second.len() as u64);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} {pos}/{len} lines ({elapsed} elapsed, {eta} left)",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            let tick = || bar.inc(1);
+            let grid =
+                kirchhoff_sim::sweep(&starts, &names, &ranges[0].1, Some(second), &tick, stop);
+            bar.finish_and_clear();
+            grid
+        }
     };
     let interrupted = stop.load(Ordering::Relaxed);
     // the frequency --max-freq and the plots go by (freq_hz is |λ|/2π, 0 for a real λ)
@@ -552,7 +477,9 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                 message: "needs exactly one swept parameter".into(),
             });
         }
-        let hopf = kirchhoff_analysis::refine_hopf_with(&dae, &names[0], &lines[0], start, 1e-6);
+        let hopf = starts.with(|start| {
+            kirchhoff_analysis::refine_hopf_with(&dae, &names[0], &lines[0], start, 1e-6)
+        });
         let list: Vec<serde_json::Value> = hopf
             .iter()
             .map(|h| {

@@ -3,10 +3,11 @@
 use std::path::{Path, PathBuf};
 
 use kirchhoff_flatten::Dae;
-use kirchhoff_netlist::{eval_scalar, Located, Model, Value};
-use kirchhoff_solve::{simulate, Method, SolverOptions, SolverStats};
+use kirchhoff_netlist::Model;
+use kirchhoff_sim::{
+    resolve_overrides, InitialMode, ParamValue, SimOptions, SimRequest, SimResult, Solver,
+};
 
-use crate::system::ModelSystem;
 use crate::CliError;
 
 #[derive(clap::Args, Debug)]
@@ -65,62 +66,22 @@ impl SimulateArgs {
     }
 }
 
-/// Options of one simulation, after defaults from the model are applied.
-#[derive(Clone, Debug)]
-pub struct SimulationSetup {
-    pub t_end: f64,
-    pub output_interval: f64,
-    pub rtol: f64,
-    pub atol: f64,
-    pub method: Method,
-    pub vars: Vec<String>,
-}
-
-/// Time histories of the requested variables.
-#[derive(Clone, Debug)]
-pub struct SimulationResult {
-    pub time: Vec<f64>,
-    pub names: Vec<String>,
-    /// One column per name, aligned with `time`.
-    pub columns: Vec<Vec<f64>>,
-    pub stats: SolverStats,
-    /// The solver vector and the parameter vector (with discrete values) at the last row.
-    pub final_state: Vec<f64>,
-    pub final_p: Vec<f64>,
-}
-
-impl SimulationResult {
-    pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.names
-            .iter()
-            .position(|n| n == name)
-            .map(|i| self.columns[i].as_slice())
+/// The CSV of `kirchhoff simulate`: a `time` column, then one per variable, full precision.
+pub fn to_csv(r: &SimResult) -> String {
+    let mut s = String::from("time");
+    for n in &r.names {
+        s.push(',');
+        s.push_str(n);
     }
-
-    pub fn to_csv(&self) -> String {
-        let mut s = String::from("time");
-        for n in &self.names {
-            s.push(',');
-            s.push_str(n);
+    s.push('\n');
+    for (k, t) in r.time.iter().enumerate() {
+        s.push_str(&format!("{t:e}"));
+        for c in &r.columns {
+            s.push_str(&format!(",{:e}", c[k]));
         }
         s.push('\n');
-        for (k, t) in self.time.iter().enumerate() {
-            s.push_str(&format!("{t:e}"));
-            for c in &self.columns {
-                s.push_str(&format!(",{:e}", c[k]));
-            }
-            s.push('\n');
-        }
-        s
     }
-}
-
-fn value_si(v: &Located<Value>, dae: &Dae) -> Result<f64, CliError> {
-    let p = &dae.p;
-    let table = &dae.params;
-    Ok(eval_scalar(v, &mut |n: &str| {
-        table.by_name.get(n).map(|&i| p[i as usize])
-    })?)
+    s
 }
 
 fn parse_flag_value(flag: &str, s: &str) -> Result<f64, CliError> {
@@ -166,59 +127,17 @@ pub fn refuse_overwrite(flag: &str, out: &Path, model: &Path) -> Result<(), CliE
 
 /// Parse `--set NAME=VALUE` flags (units checked against the parameter's declared dimension).
 pub fn parse_overrides_for(dae: &Dae, set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
-    set.iter()
-        .map(|s| {
-            let (n, v) = s.split_once('=').ok_or_else(|| CliError::Flag {
-                flag: format!("--set {s}"),
-                message: "expected NAME=VALUE".into(),
-            })?;
-            let (n, v) = (n.trim(), v.trim().trim_matches('"'));
-            let flag = format!("--set {n}");
-            let Some(&i) = dae.params.by_name.get(n) else {
-                return Err(CliError::Flatten(
-                    kirchhoff_flatten::FlattenError::UnknownOverride {
-                        path: flag,
-                        name: n.to_string(),
-                        known: dae
-                            .params
-                            .names
-                            .iter()
-                            .filter(|x| !x.contains('.') && !x.contains('('))
-                            .cloned()
-                            .collect::<Vec<_>>()
-                            .join(", "),
-                    },
-                ));
-            };
-            // a number a component built its equations from cannot change any more
-            dae.params.check_overridable(&flag, n)?;
-            if let Ok(x) = v.parse::<f64>() {
-                return Ok((n.to_string(), x));
-            }
-            // an expression of numbers, `pi` and model parameters (`pi/2`, `=2*k_nom`)
-            if let Ok(e) = kirchhoff_netlist::parse_expr(v.trim_start_matches('=')) {
-                let (p, table) = (&dae.p, &dae.params);
-                if let Ok(x) =
-                    e.eval(&mut |name: &str| table.by_name.get(name).map(|&i| p[i as usize]))
-                {
-                    return Ok((n.to_string(), x));
-                }
-            }
-            let (x, dim) = kirchhoff_netlist::parse_quantity(v).map_err(|e| CliError::Flag {
-                flag: flag.clone(),
-                message: format!("`{v}` is not a number or a quantity: {e}"),
-            })?;
-            if let Some(expected) = dae.params.dims[i as usize] {
-                if expected != dim {
-                    return Err(CliError::Flag {
-                        flag,
-                        message: format!("`{v}` has dimension {dim}, expected {expected}"),
-                    });
-                }
-            }
-            Ok((n.to_string(), x))
-        })
-        .collect()
+    let mut out = Vec::with_capacity(set.len());
+    for s in set {
+        let (n, v) = s.split_once('=').ok_or_else(|| CliError::Flag {
+            flag: format!("--set {s}"),
+            message: "expected NAME=VALUE".into(),
+        })?;
+        let (n, v) = (n.trim(), v.trim().trim_matches('"'));
+        let given = (n.to_string(), ParamValue::Text(v.to_string()));
+        out.extend(resolve_overrides(dae, std::slice::from_ref(&given))?);
+    }
+    Ok(out)
 }
 
 /// Parse `--set NAME=VALUE` flags without a model to check them against.
@@ -238,276 +157,42 @@ pub fn parse_overrides(set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
 }
 
 /// Resolve the run's options from flags and the model's experiment.
-pub fn setup(model: &Model, dae: &Dae, args: &SimulateArgs) -> Result<SimulationSetup, CliError> {
-    let ex = &model.experiment;
-    let t_end = match (&args.t_end, &ex.t_end) {
-        (Some(s), _) => parse_time_flag("--t-end", s)?,
-        (None, Some(v)) => {
-            let t = value_si(v, dae)?;
-            if !(t > 0.0 && t.is_finite()) {
-                return Err(CliError::Flag {
-                    flag: v.path.clone(),
-                    message: format!("must be a positive time, got {t}"),
-                });
-            }
-            t
-        }
-        (None, None) => {
-            return Err(CliError::Flag {
-                flag: "--t-end".into(),
-                message: "the model has no experiment.t_end; give --t-end".into(),
-            })
-        }
-    };
-    if !(t_end > 0.0 && t_end.is_finite()) {
-        return Err(CliError::Flag {
-            flag: "--t-end".into(),
-            message: format!("must be a positive time, got {t_end}"),
-        });
-    }
-    let output_interval = match (&args.output_interval, &ex.output_interval) {
-        (Some(s), _) => parse_time_flag("--output-interval", s)?,
-        (None, Some(v)) => value_si(v, dae)?,
-        (None, None) => t_end / 500.0,
-    };
-    if output_interval.is_nan() || output_interval <= 0.0 {
-        return Err(CliError::Flag {
-            flag: "--output-interval".into(),
-            message: format!("must be positive, got {output_interval}"),
-        });
-    }
-    let rtol = args
-        .rtol
-        .or(ex.rtol.as_ref().map(|v| v.value))
-        .unwrap_or(1e-6);
-    let atol = args
-        .atol
-        .or(ex.atol.as_ref().map(|v| v.value))
-        .unwrap_or(1e-6);
-    // where a setting came from: the flag, or the model's experiment
-    let source = |given: bool, name: &str| {
-        if given {
-            format!("--{name}")
-        } else {
-            format!("experiment.{name}")
-        }
-    };
-    if !(rtol > 0.0 && rtol < 1.0) {
-        return Err(CliError::Flag {
-            flag: source(args.rtol.is_some(), "rtol"),
-            message: format!("expected 0 < rtol < 1, got {rtol}"),
-        });
-    }
-    if !(atol > 0.0 && atol.is_finite()) {
-        return Err(CliError::Flag {
-            flag: source(args.atol.is_some(), "atol"),
-            message: format!("expected a positive atol, got {atol}"),
-        });
-    }
-    let method_text = args
+pub fn setup(model: &Model, dae: &Dae, args: &SimulateArgs) -> Result<SimOptions, CliError> {
+    let time =
+        |flag: &str, s: &Option<String>| s.as_deref().map(|s| parse_time_flag(flag, s)).transpose();
+    let t_end = time("--t-end", &args.t_end)?;
+    let output_interval = time("--output-interval", &args.output_interval)?;
+    let solver = args
         .solver
-        .clone()
-        .or(ex.solver.as_ref().map(|v| v.value.clone()));
-    let method = match method_text {
-        Some(m) => m.parse::<Method>().map_err(|e| CliError::Flag {
-            flag: "--solver".into(),
-            message: e.to_string(),
-        })?,
-        None => Method::Esdirk34,
-    };
-    if method == Method::Tsit45 && dae.n_diff < dae.states.len() {
-        return Err(CliError::Flag {
-            flag: source(args.solver.is_some(), "solver"),
-            message: format!(
-                "tsit45 is explicit and integrates ODEs only; this model has {} algebraic \
-                 unknowns: expected esdirk34, trbdf2 or bdf",
-                dae.states.len() - dae.n_diff
-            ),
-        });
-    }
-    if let Some(init) = &args.initial {
-        if !matches!(init.as_str(), "given" | "equilibrium") {
+        .as_deref()
+        .map(|m| {
+            m.parse::<Solver>().map_err(|e| CliError::Flag {
+                flag: "--solver".into(),
+                message: e.to_string(),
+            })
+        })
+        .transpose()?;
+    let initial = match args.initial.as_deref() {
+        None => None,
+        Some("given") => Some(InitialMode::Given),
+        Some("equilibrium") => Some(InitialMode::Equilibrium),
+        Some(init) => {
             return Err(CliError::Flag {
                 flag: "--initial".into(),
                 message: format!("`{init}`: expected given or equilibrium"),
-            });
+            })
         }
-    }
-    let vars = match (&args.vars, &model.outputs) {
-        (Some(v), _) => check_names(dae, v.iter().map(|n| (n.clone(), "--vars".to_string())))?,
-        (None, Some(outs)) => {
-            check_names(dae, outs.iter().map(|o| (o.value.clone(), o.path.clone())))?
-        }
-        (None, None) => dae
-            .variables
-            .keys()
-            .zip(&dae.port_variable)
-            .filter(|(_, port)| !**port)
-            .map(|(n, _)| n.clone())
-            .collect(),
     };
-    Ok(SimulationSetup {
+    let request = SimRequest {
         t_end,
         output_interval,
-        rtol,
-        atol,
-        method,
-        vars,
-    })
-}
-
-/// The model's `outputs` must name variables.
-pub fn check_output_names(
-    dae: &Dae,
-    outs: &[kirchhoff_netlist::Located<String>],
-) -> Result<(), CliError> {
-    check_names(dae, outs.iter().map(|o| (o.value.clone(), o.path.clone()))).map(|_| ())
-}
-
-fn check_names(
-    dae: &Dae,
-    names: impl Iterator<Item = (String, String)>,
-) -> Result<Vec<String>, CliError> {
-    let mut out = Vec::new();
-    for (n, path) in names {
-        if !dae.variables.contains_key(&n) {
-            let close: Vec<&String> = dae
-                .variables
-                .keys()
-                .filter(|k| k.ends_with(&n) || n.ends_with(k.as_str()))
-                .take(3)
-                .collect();
-            let suggestion = if close.is_empty() {
-                String::new()
-            } else {
-                format!(" (did you mean {close:?}?)")
-            };
-            return Err(kirchhoff_flatten::FlattenError::UnknownOutput {
-                path,
-                name: n,
-                suggestion,
-            }
-            .into());
-        }
-        out.push(n);
-    }
-    Ok(out)
-}
-
-/// Run a transient of a flattened model from its given start values.
-pub fn run_simulation(dae: &Dae, setup: &SimulationSetup) -> Result<SimulationResult, CliError> {
-    run_simulation_from(dae, setup, None)
-}
-
-/// Where a transient starts: the static equilibrium when `--initial equilibrium` is given, or
-/// the model says `"initial": "equilibrium"` and no flag overrides it; otherwise `None`, the
-/// model's start values.
-pub fn initial_state(
-    model: &Model,
-    dae: &Dae,
-    initial_flag: Option<&str>,
-) -> Result<Option<Vec<f64>>, CliError> {
-    let from_equilibrium = match initial_flag {
-        Some(i) => i == "equilibrium",
-        None => model.initial.value == kirchhoff_netlist::Initial::Equilibrium,
+        rtol: args.rtol,
+        atol: args.atol,
+        solver,
+        outputs: args.vars.clone(),
+        initial,
     };
-    if !from_equilibrium {
-        return Ok(None);
-    }
-    let eq = kirchhoff_analysis::equilibrium(
-        dae,
-        &dae.p,
-        &dae.y0(),
-        &kirchhoff_analysis::EquilibriumOptions::default(),
-    )
-    .map_err(|e| CliError::Analysis {
-        flag: "--initial equilibrium".into(),
-        source: e,
-    })?;
-    Ok(Some(eq.y))
-}
-
-/// Run a transient from a given solver vector (e.g. a static equilibrium), or from the model's start values.
-pub fn run_simulation_from(
-    dae: &Dae,
-    setup: &SimulationSetup,
-    start: Option<Vec<f64>>,
-) -> Result<SimulationResult, CliError> {
-    let tape = dae.output_tape(&setup.vars).map_err(|n| CliError::Flag {
-        flag: "--vars".into(),
-        message: format!("`{n}` cannot be computed"),
-    })?;
-    let mut regs = vec![0.0; tape.n_registers().max(dae.scratch_len()).max(1)];
-    let mut y0 = start.unwrap_or_else(|| dae.y0());
-    let opts = SolverOptions {
-        method: setup.method,
-        rtol: setup.rtol,
-        atol: setup.atol,
-        t_start: 0.0,
-        t_end: setup.t_end,
-        output_interval: setup.output_interval,
-        record_events: true,
-        ..SolverOptions::default()
-    };
-    let sys = ModelSystem::new(dae, setup.rtol);
-    let (time, states, stats) = if dae.size() == 0 {
-        // nothing to integrate: every variable is a function of time
-        sys.initialize(0.0, &mut y0)?;
-        let n = (setup.t_end / setup.output_interval).round() as usize;
-        let time: Vec<f64> = (0..=n)
-            .map(|k| (k as f64 * setup.output_interval).min(setup.t_end))
-            .collect();
-        let states = vec![Vec::new(); time.len()];
-        (time, states, SolverStats::default())
-    } else {
-        sys.initialize(0.0, &mut y0)?;
-        let sol = simulate(&sys, y0, &opts)?;
-        (sol.time, sol.states, sol.stats)
-    };
-    let history = sys.history.borrow().clone();
-
-    // outputs, each row with the hybrid state in force at its time
-    let mut columns = vec![Vec::with_capacity(time.len()); setup.vars.len()];
-    let mut out = vec![0.0; setup.vars.len()];
-    let mut current = sys
-        .initial_snapshot
-        .borrow()
-        .clone()
-        .unwrap_or_else(|| sys.snapshot(0.0));
-    let mut next = 0;
-    for (k, (&t, y)) in time.iter().zip(&states).enumerate() {
-        let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs());
-        while next < history.len()
-            // an event row comes twice (left limit, then right limit) with the same time exactly
-            && (history[next].t < t && !same(history[next].t, t) || (same(history[next].t, t) && k > 0 && time[k - 1] == t))
-        {
-            current = history[next].clone();
-            next += 1;
-        }
-        if dae.size() == 0 {
-            // nothing integrates, so no event fires: relations of time are taken as they stand
-            current.modes = dae.relations_now(t, y, &current.p, &mut regs);
-        }
-        tape.eval(t, y, &current.p, Some(&current.modes), &mut regs, &mut out);
-        for (c, &v) in columns.iter_mut().zip(&out) {
-            c.push(v);
-        }
-        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
-            return Err(CliError::NonFinite {
-                t,
-                message: format!("`{}` became {}", setup.vars[i], out[i]),
-            });
-        }
-    }
-    let final_state = states.last().cloned().unwrap_or_default();
-    Ok(SimulationResult {
-        time,
-        names: setup.vars.clone(),
-        columns,
-        stats,
-        final_state,
-        final_p: current.p,
-    })
+    Ok(request.resolve(model, dae)?)
 }
 
 pub fn command(args: SimulateArgs) -> Result<(), CliError> {
@@ -539,17 +224,16 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
             });
         }
     }
-    let start = initial_state(&model, &dae, args.initial.as_deref())?;
-    let result = run_simulation_from(&dae, &setup, start)?;
+    let result = kirchhoff_sim::simulate(&dae, &setup)?;
     if args.stats {
         eprintln!("{}", result.stats);
     }
     match &args.out {
-        None => print!("{}", result.to_csv()),
+        None => print!("{}", to_csv(&result)),
         Some(path) => {
             let text = match path.extension().and_then(|e| e.to_str()) {
-                Some("csv") => result.to_csv(),
-                Some("json") => to_json(&dae, &result),
+                Some("csv") => to_csv(&result),
+                Some("json") => to_json(&result),
                 _ => {
                     return Err(CliError::Flag {
                         flag: "--out".into(),
@@ -593,15 +277,12 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-fn to_json(dae: &Dae, r: &SimulationResult) -> String {
+fn to_json(r: &SimResult) -> String {
     let mut vars = serde_json::Map::new();
     let mut units = serde_json::Map::new();
-    for (n, c) in r.names.iter().zip(&r.columns) {
+    for ((n, c), u) in r.names.iter().zip(&r.columns).zip(&r.units) {
         vars.insert(n.clone(), serde_json::json!(c));
-        units.insert(
-            n.clone(),
-            serde_json::json!(dae.units.get(n).map(|d| d.to_string()).unwrap_or_default()),
-        );
+        units.insert(n.clone(), serde_json::json!(u));
     }
     let s = &r.stats;
     serde_json::json!({

@@ -837,6 +837,9 @@ where
             if steps > self.opts.max_steps {
                 return Err(SolveError::TooManySteps { t, steps });
             }
+            if self.sys.interrupted() {
+                return Err(SolveError::Interrupted { t });
+            }
             self.check_finite(t, M::slice(s.state().y))?;
             match reason {
                 OdeSolverStopReason::InternalTimestep => {

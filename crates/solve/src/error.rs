@@ -136,6 +136,10 @@ pub enum SolveError {
     #[error("maximum number of steps ({steps}) reached at t = {t}")]
     TooManySteps { t: f64, steps: usize },
 
+    /// The system asked to stop ([`DaeSystem::interrupted`](crate::DaeSystem::interrupted)).
+    #[error("interrupted at t = {t}")]
+    Interrupted { t: f64 },
+
     /// A state became NaN or infinite.
     #[error("non-finite state at t = {t}: {}", names(.states))]
     NonFinite { t: f64, states: Vec<String> },

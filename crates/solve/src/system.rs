@@ -88,4 +88,10 @@ pub trait DaeSystem {
     fn state_name(&self, i: usize) -> String {
         format!("y[{i}]")
     }
+
+    /// Polled after every accepted step: `true` stops the run with
+    /// [`SolveError::Interrupted`](crate::SolveError::Interrupted) (a caller's Ctrl-C).
+    fn interrupted(&self) -> bool {
+        false
+    }
 }

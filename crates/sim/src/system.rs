@@ -6,6 +6,7 @@
 //! discrete value changes).
 
 use std::cell::RefCell;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use kirchhoff_flatten::Dae;
 use kirchhoff_solve::{consistent_initial, DaeSystem, EventError};
@@ -36,6 +37,8 @@ pub struct ModelSystem<'a> {
     pub history: RefCell<Vec<Snapshot>>,
     /// The hybrid state after initialisation.
     pub initial_snapshot: RefCell<Option<Snapshot>>,
+    /// Set by the caller (a Ctrl-C handler, a Python signal check) to stop the run.
+    interrupt: Option<&'a AtomicBool>,
 }
 
 /// Event iterations before the discrete part is declared chattering.
@@ -67,6 +70,26 @@ impl<'a> ModelSystem<'a> {
             tol,
             history: RefCell::new(Vec::new()),
             initial_snapshot: RefCell::new(None),
+            interrupt: None,
+        }
+    }
+
+    /// Stop the run soon after `flag` is set (polled after every accepted step).
+    pub fn with_interrupt(mut self, flag: Option<&'a AtomicBool>) -> Self {
+        self.interrupt = flag;
+        self
+    }
+
+    /// The error a failed run reports: [`SimError::Interrupted`](crate::SimError) when the
+    /// interrupt flag stopped it, else `other`.
+    pub(crate) fn interrupted_or(&self, other: crate::SimError) -> crate::SimError {
+        match other {
+            crate::SimError::Solve {
+                source: kirchhoff_solve::SolveError::Interrupted { t },
+                partial,
+                ..
+            } => crate::SimError::Interrupted { t, partial },
+            e => e,
         }
     }
 
@@ -346,5 +369,8 @@ impl DaeSystem for ModelSystem<'_> {
     }
     fn root_name(&self, i: usize) -> String {
         format!("`{}`", self.dae.relation_text(i))
+    }
+    fn interrupted(&self) -> bool {
+        self.interrupt.is_some_and(|f| f.load(Ordering::Relaxed))
     }
 }

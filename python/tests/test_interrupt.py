@@ -23,8 +23,8 @@ SCRIPT = textwrap.dedent(
     threading.Thread(target=tick, daemon=True).start()
     print("started", flush=True)
     try:
-        # 10^4 s of a 20 Hz oscillator at rtol 1e-8: millions of steps
-        m.simulate(t_end=1e4)
+        # 100 s of the 153-state brake: about a million steps, minutes of work
+        m.simulate(t_end=100.0, outputs=[])
         print("finished", flush=True)
     except KeyboardInterrupt:
         print(f"interrupted ticks={ticks[0]}", flush=True)
@@ -36,12 +36,12 @@ def test_issue15_ctrl_c_interrupts_a_long_simulation(tmp_path):
     script = tmp_path / "long.py"
     script.write_text(SCRIPT)
     p = subprocess.Popen(
-        [sys.executable, str(script), str(ROOT / "models/friction/hoffmann_2dof.json")],
+        [sys.executable, str(script), str(ROOT / "models/brakes/chevillot_70dof.json")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
     )
     try:
         assert p.stdout.readline().strip() == "started"
-        time.sleep(1.5)
+        time.sleep(1.0)
         sent = time.monotonic()
         p.send_signal(signal.SIGINT)
         out, err = p.communicate(timeout=30)
@@ -52,6 +52,6 @@ def test_issue15_ctrl_c_interrupts_a_long_simulation(tmp_path):
             p.wait(timeout=10)
     assert "interrupted" in out, f"stdout: {out!r}\nstderr: {err}"
     ticks = int(out.split("ticks=")[1])
-    # the other thread ran while the solve held no GIL (1.5 s at 10 ms a tick)
-    assert ticks > 50, ticks
+    # the other thread ran while the solve held no GIL (1 s at 10 ms a tick)
+    assert ticks > 30, ticks
     assert after < 5.0, f"{after:.2f} s from SIGINT to exit"

@@ -100,7 +100,8 @@ pub enum SimError {
         source: SolveError,
         /// The time the run had reached, where the solver says.
         t: Option<f64>,
-        /// The output rows computed before the failure (possibly none).
+        /// The output rows computed before the failure: none yet (the solver does not hand
+        /// back the rows of a failed run; the field is here for when it does).
         partial: Box<SimResult>,
     },
     /// An output became infinite or NaN.

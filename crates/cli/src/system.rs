@@ -184,26 +184,46 @@ impl<'a> ModelSystem<'a> {
 }
 
 impl ModelSystem<'_> {
-    /// For each time relation, the instant its function g = k·t + c crosses zero.
-    fn time_crossings(&self, t: f64) -> Vec<(usize, Option<f64>)> {
+    /// The time relations that have not switched yet, each with the instant its function
+    /// g = k·t + c crosses zero. A relation linear in time crosses once: it is pending while
+    /// its mode differs from the value it takes after the crossing, however close that
+    /// crossing is to `t` (an event at 1e-13 s after the start is an event like any other).
+    fn pending_time_events(&self, t: f64) -> Vec<(usize, f64)> {
         let n = self.dae.relations.len();
         if !self.dae.time_slope.iter().any(|s| s.is_some()) {
             return Vec::new();
         }
         let mut g = vec![0.0; n];
         let y = vec![0.0; self.dae.size()];
+        let modes = self.modes.borrow();
         self.dae.roots(
             t,
             &y,
             &self.p.borrow(),
-            Some(&self.modes.borrow()),
+            Some(&modes),
             &mut self.regs.borrow_mut(),
             &mut g,
         );
         (0..n)
-            .filter_map(|k| self.dae.time_slope[k].map(|slope| (k, Some(t - g[k] / slope))))
+            .filter_map(|k| {
+                let slope = self.dae.time_slope[k]?;
+                let after = match self.dae.relation_sense[k] {
+                    // `>`/`>=` are true once g > 0, `<`/`<=` once g < 0
+                    1 => slope > 0.0,
+                    -1 => slope < 0.0,
+                    // `==`/`!=` have no crossing to wait for
+                    _ => return None,
+                };
+                (modes[k] != after).then(|| (k, t - g[k] / slope))
+            })
             .collect()
     }
+}
+
+/// Two instants equal up to the round-off of computing a crossing `t − g/k` at one of
+/// them (a few ulps of either).
+fn same_instant(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 16.0 * f64::EPSILON * (a.abs() + b.abs())
 }
 
 impl DaeSystem for ModelSystem<'_> {
@@ -279,12 +299,9 @@ impl DaeSystem for ModelSystem<'_> {
         }
     }
     fn next_time_event(&self, t: f64) -> Option<f64> {
-        let times = self.time_crossings(t);
-        let tiny = 1e-12 * (1.0 + t.abs());
-        times
+        self.pending_time_events(t)
             .into_iter()
-            .filter_map(|(_, tc)| tc)
-            .filter(|&tc| tc > t + tiny)
+            .map(|(_, tc)| tc)
             .min_by(|a, b| a.total_cmp(b))
     }
 
@@ -297,9 +314,8 @@ impl DaeSystem for ModelSystem<'_> {
     ) -> Result<bool, EventError> {
         let mut roots = roots.to_vec();
         if time_event {
-            let tiny = 1e-12 * (1.0 + t.abs());
-            for (k, tc) in self.time_crossings(t) {
-                if tc.is_some_and(|tc| (tc - t).abs() <= tiny) {
+            for (k, tc) in self.pending_time_events(t) {
+                if tc <= t || same_instant(tc, t) {
                     roots.push(k);
                 }
             }

@@ -37,7 +37,11 @@ pub struct StateInfo {
     pub name: String,
     pub dim: Dimension,
     pub differential: bool,
+    /// The start value with the parameters the model was flattened with.
     pub start: f64,
+    /// The start value as an expression of parameters (a number, or `init`'s
+    /// `=expression`), so that [`Dae::y0`] follows `--set` and sweep points.
+    pub start_expr: ExprId,
     pub nominal: f64,
 }
 
@@ -144,6 +148,7 @@ impl Dae {
                 dim: v.dim,
                 differential: true,
                 start: 0.0,
+                start_expr: inst.pool.zero(),
                 nominal: nominal_of(v.dim),
             });
         }
@@ -156,6 +161,7 @@ impl Dae {
                 dim: v.dim,
                 differential: false,
                 start: 0.0,
+                start_expr: inst.pool.zero(),
                 nominal: nominal_of(v.dim),
             });
         }
@@ -378,14 +384,18 @@ impl Dae {
         vars: &[crate::instantiate::VarInfo],
         red: &Reduced,
     ) -> Result<(), FlattenError> {
-        let mut given: Vec<Option<(f64, String)>> = vec![None; self.states.len()];
+        let mut given: Vec<Option<(f64, ExprId, String)>> = vec![None; self.states.len()];
         for (v, info) in vars.iter().enumerate() {
             let Some((value, path)) = &info.start else {
                 continue;
             };
             let v = v as u32;
+            let value_expr = match info.start_param {
+                Some(pid) => self.pool.param(pid),
+                None => self.pool.num(*value),
+            };
             if let Some(&i) = self.state_of_var.get(&v) {
-                given[i as usize] = Some((*value, path.clone()));
+                given[i as usize] = Some((*value, value_expr, path.clone()));
                 continue;
             }
             let e = self.variables[&info.name];
@@ -416,8 +426,12 @@ impl Dae {
                     };
                     let (cv, rv) = (self.eval_static(c), self.eval_static(r));
                     let x = (value - rv) / cv;
+                    let x_expr = {
+                        let shifted = self.pool.sub(value_expr, r);
+                        self.pool.div(shifted, c)
+                    };
                     let k = *k as usize;
-                    if let Some((prev, ppath)) = &given[k] {
+                    if let Some((prev, _, ppath)) = &given[k] {
                         if (prev - x).abs() > 1e-9 * (1.0 + prev.abs()) {
                             return Err(reason(format!(
                                 "it is rigidly tied to `{}`, whose start value ({ppath}) implies {}",
@@ -426,7 +440,7 @@ impl Dae {
                             )));
                         }
                     }
-                    given[k] = Some((x, path.clone()));
+                    given[k] = Some((x, x_expr, path.clone()));
                 }
                 [] => {
                     let fixed = self.eval_static(e);
@@ -440,8 +454,9 @@ impl Dae {
             }
         }
         for (i, g) in given.into_iter().enumerate() {
-            if let Some((x, _)) = g {
+            if let Some((x, x_expr, _)) = g {
                 self.states[i].start = x;
+                self.states[i].start_expr = x_expr;
             }
         }
         for s in &mut self.states {
@@ -462,8 +477,23 @@ impl Dae {
     pub fn size(&self) -> usize {
         self.states.len()
     }
+    /// The start vector with the current parameters [`Dae::p`].
     pub fn y0(&self) -> Vec<f64> {
-        self.states.iter().map(|s| s.start).collect()
+        self.y0_with(&self.p)
+    }
+
+    /// The start vector with parameters `p` (a sweep point): start values given as
+    /// expressions of parameters follow them.
+    pub fn y0_with(&self, p: &[f64]) -> Vec<f64> {
+        self.states
+            .iter()
+            .map(|s| {
+                self.pool.eval(s.start_expr, &mut |l| match l {
+                    Leaf::Param(i) => p[i as usize],
+                    _ => 0.0,
+                })
+            })
+            .collect()
     }
     /// Registers needed by the evaluation functions.
     pub fn scratch_len(&self) -> usize {

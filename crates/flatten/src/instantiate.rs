@@ -37,6 +37,9 @@ pub struct VarInfo {
     pub state_hint: bool,
     /// Start value from `init`, with its JSON location.
     pub start: Option<(f64, String)>,
+    /// The parameter holding the start value when `init` gives it as an expression of
+    /// parameters (`"x": "=x0"`): the start value follows `--set x0=…` and sweep points.
+    pub start_param: Option<u32>,
 }
 
 /// Where an equation came from.
@@ -952,6 +955,7 @@ impl Ctx<'_> {
             kind,
             state_hint,
             start: None,
+            start_param: None,
         });
         (self.vars.len() - 1) as u32
     }
@@ -1056,12 +1060,22 @@ impl Ctx<'_> {
                     Value::Expr(e) => {
                         self.check_dim(v, dim)?;
                         let table = &self.params;
-                        e.eval(&mut |n: &str| table.by_name.get(n).map(|&i| values[i as usize]))
+                        let x = e
+                            .eval(&mut |n: &str| table.by_name.get(n).map(|&i| values[i as usize]))
                             .map_err(|err| FlattenError::ParamValue {
                                 path: v.path.clone(),
                                 expected: "a computable start value".into(),
                                 found: err.to_string(),
-                            })?
+                            })?;
+                        // kept as a derived parameter, evaluated again whenever parameters change
+                        let pid = self.params.add(
+                            format!("start({full})"),
+                            ParamSource::Expr(e.clone()),
+                            v.path.clone(),
+                        );
+                        self.params.dims[pid as usize] = Some(dim);
+                        self.vars[id as usize].start_param = Some(pid);
+                        x
                     }
                     other => {
                         return Err(FlattenError::ParamValue {

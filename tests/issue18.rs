@@ -157,3 +157,77 @@ fn issue18_set_reaches_start_values_given_as_expressions() {
         );
     }
 }
+
+/// Two springs in series between two walls: every position is fixed, no unknowns remain.
+const SPRINGS_BETWEEN_WALLS: &str = r#"{
+  "format": "kirchhoff/1",
+  "components": {
+    "w1": { "type": "translational.Fixed" },
+    "w2": { "type": "translational.Fixed", "params": { "x0": "1 m" } },
+    "s1": { "type": "translational.Spring", "params": { "k": "1 kN/m" } },
+    "s2": { "type": "translational.Spring", "params": { "k": "1 kN/m" } }
+  },
+  "connections": [["w1.flange", "s1.a"], ["s1.b", "s2.a"], ["s2.b", "w2.flange"]],
+  "experiment": { "t_end": "10 ms" }
+}"#;
+
+#[test]
+fn issue18_a_model_without_unknowns_is_analysed_not_a_panic() {
+    let dir = scratch("no-unknowns");
+    let m = write(&dir, "walls.json", SPRINGS_BETWEEN_WALLS);
+    let empty = write(
+        &dir,
+        "empty.json",
+        r#"{"format": "kirchhoff/1", "components": {}}"#,
+    );
+    for args in [
+        vec!["equilibrium", &m],
+        vec!["modes", &m],
+        vec!["linearize", &m],
+        vec!["sweep", &m, "--param", "s1.k=1:2:3"],
+        vec![
+            "simulate",
+            &m,
+            "--initial",
+            "equilibrium",
+            "--out",
+            "eq.csv",
+        ],
+        vec!["equilibrium", &empty],
+        vec!["modes", &empty],
+    ] {
+        ok(&kirchhoff_in(&dir, &args), &format!("{args:?}"));
+    }
+    // the springs share the 1 m gap in series: f = k1·k2/(k1 + k2)·L, and the response of
+    // s1.f to k1 is the static derivative ∂f/∂k1 = k2²/(k1 + k2)²·L = 0.25 m at any frequency
+    let run = kirchhoff_in(
+        &dir,
+        &[
+            "freqresp", &m, "--input", "s1.k", "--output", "s1.f", "--freq", "1:10:3",
+        ],
+    );
+    ok(&run, "freqresp of a model without unknowns");
+    let cols = csv_columns(&run.stdout);
+    for mag in column(&cols, "mag") {
+        assert!((mag - 0.25).abs() < 1e-9, "|∂f/∂k1| = 0.25 m, got {mag}");
+    }
+}
+
+#[test]
+fn issue18_a_vanishing_mass_stops_the_equilibrium_with_the_equation_named() {
+    let dir = scratch("vanishing-mass");
+    let m = write(&dir, "released.json", RELEASED_FROM_X0);
+    for cmd in ["equilibrium", "modes"] {
+        let run = kirchhoff_in(&dir, &[cmd, &m, "--set", "mass.m=1e-320"]);
+        assert_eq!(
+            run.code, 3,
+            "{cmd}: a 1e-320 kg mass is a numerical failure\n{}",
+            run.stderr
+        );
+        assert!(
+            run.stderr.contains("not finite") && run.stderr.contains("der(mass.v)"),
+            "{cmd}: the message names the equation that overflows: {}",
+            run.stderr
+        );
+    }
+}

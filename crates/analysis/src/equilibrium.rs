@@ -71,12 +71,61 @@ impl Problem<'_> {
     }
 }
 
+/// Why a Newton solve stopped without converging.
+enum NewtonFailure {
+    /// Not converged after this many iterations (a continuation may still get there).
+    NotConverged(usize),
+    /// The residual or the Jacobian is not finite at the iterate: no step can be made, and
+    /// no continuation helps (a parameter makes the model singular: a zero mass or volume).
+    NonFinite(AnalysisError),
+}
+
+/// The rows of `what` (residual or Jacobian) with a non-finite entry, named by the state
+/// whose equation they are, or `None` when every entry is finite.
+fn non_finite_rows(
+    dae: &Dae,
+    rows: impl Iterator<Item = (usize, f64)>,
+    what: &str,
+) -> Option<AnalysisError> {
+    let mut bad: Vec<usize> = rows
+        .filter(|(_, v)| !v.is_finite())
+        .map(|(i, _)| i)
+        .collect();
+    if bad.is_empty() {
+        return None;
+    }
+    bad.sort_unstable();
+    bad.dedup();
+    Some(AnalysisError::NonFinite {
+        what: what.to_string(),
+        equations: bad
+            .iter()
+            .take(5)
+            .map(|&i| equation_name(&dae.states[i]))
+            .collect::<Vec<_>>()
+            .join(", "),
+    })
+}
+
 /// Newton from `y`; Ok(iterations) on convergence.
-fn newton(pr: &mut Problem, y: &mut [f64], opts: &EquilibriumOptions) -> Result<usize, usize> {
+fn newton(
+    pr: &mut Problem,
+    y: &mut [f64],
+    opts: &EquilibriumOptions,
+) -> Result<usize, NewtonFailure> {
     let n = y.len();
     let mut r = pr.residual(y);
+    if let Some(e) = non_finite_rows(pr.dae, r.iter().copied().enumerate(), "the residual") {
+        return Err(NewtonFailure::NonFinite(e));
+    }
     for it in 1..=opts.max_iterations {
         let mut j = dense_jacobian(pr.dae, pr.t, y, pr.p, None);
+        let entries = (0..n)
+            .flat_map(|i| (0..n).map(move |k| (i, k)))
+            .map(|(i, k)| (i, j[(i, k)]));
+        if let Some(e) = non_finite_rows(pr.dae, entries, "the Jacobian") {
+            return Err(NewtonFailure::NonFinite(e));
+        }
         // a cyclic coordinate keeps its value: its row becomes dy_i = 0
         for (i, &ig) in pr.ignorable.iter().enumerate() {
             if ig {
@@ -89,8 +138,8 @@ fn newton(pr: &mut Problem, y: &mut [f64], opts: &EquilibriumOptions) -> Result<
             Some(d) if d.iter().all(|v| v.is_finite()) => d,
             // rank-deficient (free rigid-body coordinates): the least-norm step
             _ => match j.svd(true, true).solve(&rhs, 1e-12) {
-                Ok(d) => d,
-                Err(_) => return Err(it),
+                Ok(d) if d.iter().all(|v| v.is_finite()) => d,
+                _ => return Err(NewtonFailure::NotConverged(it)),
             },
         };
         let norm0 = pr.scaled_norm(&r);
@@ -115,7 +164,7 @@ fn newton(pr: &mut Problem, y: &mut [f64], opts: &EquilibriumOptions) -> Result<
             return Ok(it);
         }
     }
-    Err(opts.max_iterations)
+    Err(NewtonFailure::NotConverged(opts.max_iterations))
 }
 
 /// Find a static equilibrium starting from `y0`.
@@ -126,6 +175,15 @@ pub fn equilibrium(
     opts: &EquilibriumOptions,
 ) -> Result<Equilibrium, AnalysisError> {
     let n = dae.size();
+    // nothing to solve for (two springs between two walls): the empty vector is the equilibrium
+    if n == 0 {
+        return Ok(Equilibrium {
+            y: Vec::new(),
+            iterations: 0,
+            residual_norm: 0.0,
+            continuation_steps: 0,
+        });
+    }
     let mut pr = Problem {
         dae,
         ignorable: crate::linear::ignorable_states(dae),
@@ -135,14 +193,18 @@ pub fn equilibrium(
         regs: vec![0.0; dae.scratch_len().max(1)],
     };
     let mut y = y0.to_vec();
-    if let Ok(iterations) = newton(&mut pr, &mut y, opts) {
-        let r = pr.residual(&y);
-        return Ok(Equilibrium {
-            residual_norm: pr.scaled_norm(&r),
-            y,
-            iterations,
-            continuation_steps: 0,
-        });
+    match newton(&mut pr, &mut y, opts) {
+        Ok(iterations) => {
+            let r = pr.residual(&y);
+            return Ok(Equilibrium {
+                residual_norm: pr.scaled_norm(&r),
+                y,
+                iterations,
+                continuation_steps: 0,
+            });
+        }
+        Err(NewtonFailure::NonFinite(e)) => return Err(e),
+        Err(NewtonFailure::NotConverged(_)) => {}
     }
     // Newton homotopy from the start point
     let f0 = {
@@ -163,7 +225,8 @@ pub fn equilibrium(
                 lambda = next;
                 step = (step * 1.5).min(0.25);
             }
-            Err(it) => {
+            Err(NewtonFailure::NonFinite(e)) => return Err(e),
+            Err(NewtonFailure::NotConverged(it)) => {
                 total += it;
                 step *= 0.5;
                 if step < 1e-4 {
@@ -188,14 +251,7 @@ fn no_equilibrium(dae: &Dae, r: &[f64], iterations: usize) -> AnalysisError {
     let mut worst: Vec<(String, f64)> = r
         .iter()
         .zip(&dae.states)
-        .map(|(v, s)| {
-            let name = if s.differential {
-                format!("der({})", s.name)
-            } else {
-                format!("the equation solved for {}", s.name)
-            };
-            (name, (v / s.nominal).abs())
-        })
+        .map(|(v, s)| (equation_name(s), (v / s.nominal).abs()))
         .collect();
     worst.sort_by(|a, b| b.1.total_cmp(&a.1));
     worst.truncate(5);
@@ -204,5 +260,14 @@ fn no_equilibrium(dae: &Dae, r: &[f64], iterations: usize) -> AnalysisError {
         iterations,
         residual,
         worst,
+    }
+}
+
+/// The equation of solver row `s`, as messages name it.
+fn equation_name(s: &kirchhoff_flatten::StateInfo) -> String {
+    if s.differential {
+        format!("der({})", s.name)
+    } else {
+        format!("the equation solved for {}", s.name)
     }
 }

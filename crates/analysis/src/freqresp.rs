@@ -93,12 +93,16 @@ pub fn frequency_response(
         for i in 0..dae.n_diff {
             m[(i, i)] += Complex::new(0.0, w);
         }
-        let x = m
-            .lu()
-            .solve(&bv)
-            .ok_or_else(|| AnalysisError::SingularAlgebraic {
-                unknowns: format!("(jωE − J) is singular at {f} Hz"),
-            })?;
+        // no unknowns (a model of springs between walls): the response is the feedthrough
+        let x = if n == 0 {
+            DVector::zeros(0)
+        } else {
+            m.lu()
+                .solve(&bv)
+                .ok_or_else(|| AnalysisError::SingularAlgebraic {
+                    unknowns: format!("(jωE − J) is singular at {f} Hz"),
+                })?
+        };
         let mut g = Complex::new(d, 0.0);
         for i in 0..n {
             g += x[i] * c[i];

@@ -48,4 +48,6 @@ pub enum AnalysisError {
     SingularAlgebraic { unknowns: String },
     #[error("the eigenvalue computation failed: {message}")]
     Eigen { message: String },
+    #[error("{what} is not finite at the operating point (in {equations}): a parameter makes the model singular there (a zero or vanishingly small mass, volume or stiffness?)")]
+    NonFinite { what: String, equations: String },
 }

@@ -2,7 +2,7 @@
 """Generate models/brakes/chevillot_70dof.json, the 76-DOF multi-stage aircraft
 brake after Chevillot, Sinou, Hardouin & Jézéquel (2010), "Nonlinear transient
 vibrations and coexistences of multi-instabilities induced by friction in an
-aircraft braking system" (seed: ../shared/seeds/chevillot-aircraft-brake-...).
+aircraft braking system" (Chevillot et al., the seed paper: chevillot-aircraft-brake-...).
 
     python3 tools/gen_chevillot.py            # writes the model
     python3 tools/gen_chevillot.py --print    # also prints the DOF table and ω_i

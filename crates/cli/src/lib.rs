@@ -2,7 +2,7 @@
 //!
 //! Pipeline position: the last stage. It drives the pipeline (load →
 //! flatten → analyse → report) for the command-line contract of
-//! ../shared/spec/cli.md and maps every failure to its exit status:
+//! docs/spec/cli.md and maps every failure to its exit status:
 //! 1 invalid model or input, 2 usage, 3 numerical failure. Nothing else in
 //! the workspace depends on it.
 // Errors carry their location and what was expected in the user's terms; they

@@ -118,11 +118,9 @@ fn spec_example_loads() {
 
 #[test]
 fn spec_page_example_loads() {
-    // the example in the contract itself, when the shared spec is present
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/spec/netlist.md");
-    let Ok(text) = std::fs::read_to_string(&spec) else {
-        return;
-    };
+    // the example in the contract itself (docs/spec/netlist.md)
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/spec/netlist.md");
+    let text = std::fs::read_to_string(&spec).unwrap();
     let json = text
         .split("```json")
         .nth(1)

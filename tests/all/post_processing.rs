@@ -3,9 +3,9 @@
 //! non-uniform time grids, two tones, a chirp, an exponentially growing sine —
 //! checked against their analytic answers; one end-to-end run on
 //! models/examples/mass_spring.json; and the error cases (exit status and
-//! message, ../shared/spec/cli.md "Exit status").
+//! message, docs/spec/cli.md "Exit status").
 
-mod common;
+use crate::common;
 
 use common::binary::{expect_status, kirchhoff, Run};
 use std::f64::consts::PI;

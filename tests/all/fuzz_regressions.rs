@@ -8,7 +8,7 @@
 //! A stack overflow or an abort cannot be caught in-process; those would end
 //! this test binary with a signal, which fails it just the same.
 
-mod common;
+use crate::common;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};

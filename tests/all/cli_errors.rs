@@ -1,9 +1,9 @@
 //! The real `kirchhoff` binary on invalid netlists (tests/fixtures/errors/):
 //! exit status 1 and a message that names the JSON location and what was
-//! expected (../shared/spec/netlist.md "Errors", ../shared/spec/cli.md "Exit
+//! expected (docs/spec/netlist.md "Errors", docs/spec/cli.md "Exit
 //! status"); `check --json` on an error; a usage error exits 2.
 
-mod common;
+use crate::common;
 
 use common::binary::kirchhoff;
 use std::path::PathBuf;

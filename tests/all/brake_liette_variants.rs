@@ -6,7 +6,7 @@
 //! stick-slip at low speed (§5.9, Figs. 25–27), and the three-tier
 //! sensitivity tables (Tables 4, 6, 7, 8).
 
-mod common;
+use crate::common;
 
 use common::brake::{column_sum, load_with, mean_and_p2p, modes_at, simulate_to};
 

@@ -9,7 +9,7 @@
 //! closed, pressures built and friction modes set; the relations are frozen as
 //! they stand there, as the integrator sees them.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -6,7 +6,7 @@
 //! equilibrium growing at the unstable eigenvalue's rate and frequency. Parameters and
 //! the comparison with the paper: docs/models/chevillot_70dof.md.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 

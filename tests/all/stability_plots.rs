@@ -6,7 +6,7 @@
 //! Frequencies are |λ|/2π, the convention of `modes` and of the pages; a real eigenvalue −σ
 //! counts as σ/2π (liette's 1st mode, the caliper creeping on its pin drag).
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};

@@ -2,10 +2,10 @@
 //!
 //! Each case simulates `models/msl/<Case>.json` to the reference's stop time on
 //! its output grid and compares the gated signals with the csv-compare tube
-//! (tolerance 2e-3, value floor 1e-3; ../shared/reference/msl/CONVENTIONS.md §6).
-//! Without ../shared (a user's clone) the cases are skipped, not failed.
+//! (tolerance 2e-3, value floor 1e-3; tests/reference/msl/CONVENTIONS.md §6).
+//! The reference results are part of the repository (tests/reference/msl, BSD-3).
 
-mod common;
+use crate::common;
 
 use std::fmt::Write as _;
 
@@ -20,7 +20,7 @@ type Signal = (&'static str, &'static str, Option<f64>);
 struct Case {
     /// Model file, relative to the workspace root.
     model: &'static str,
-    /// Reference CSV in ../shared/reference/msl.
+    /// Reference CSV in tests/reference/msl.
     reference: &'static str,
     signals: &'static [Signal],
 }
@@ -138,9 +138,7 @@ fn case(reference: &str) -> &'static Case {
 /// Simulate one case and require every gated signal inside the tube.
 fn zoo(reference: &str) {
     let case = case(reference);
-    let Some(dir) = msl_reference_dir() else {
-        return;
-    };
+    let dir = msl_reference_dir();
     let csv = Csv::read(&dir.join(case.reference)).unwrap_or_else(|e| panic!("{e}"));
     let vars: Vec<&str> = case.signals.iter().map(|s| s.1).collect();
     let result = simulate_on_reference_grid(&workspace_path(case.model), &csv, &vars)

@@ -6,7 +6,7 @@
 //! The entries are generated from one table; when a message changes, update
 //! the fragments here and the message in docs/errors.md.
 
-mod common;
+use crate::common;
 
 use common::binary::{expect_status, kirchhoff, Run};
 use std::process::Command;
@@ -1807,7 +1807,7 @@ fn check_json_gives_the_location_of_every_check_entry() {
 
 // ---------------------------------------------------------------- known bugs
 // Inputs the tool accepts although they are invalid. Ignored until fixed; run
-// with `cargo test --test errors_catalogue -- --ignored`.
+// with `cargo test --test all errors_catalogue:: -- --ignored`.
 
 /// A component parameter that evaluates to infinity (`m = 1/0`) is accepted by
 /// `check` and `simulate`; experiment settings are checked (`experiment_non_finite`).

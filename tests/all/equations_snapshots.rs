@@ -4,8 +4,8 @@
 //! printing shows up here as a reviewable diff.
 //!
 //! Review and accept changes with `cargo insta review` (if cargo-insta is
-//! installed) or `INSTA_UPDATE=always cargo test --test equations_snapshots`
-//! followed by `git diff tests/snapshots`.
+//! installed) or `INSTA_UPDATE=always cargo test --test all equations_snapshots::`
+//! followed by `git diff tests/all/snapshots`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -10,7 +10,7 @@
 //!
 //! Models: tests/fixtures/catalogue/{blow_up,nan_output,no_equilibrium,robust_chain}.json.
 
-mod common;
+use crate::common;
 
 use common::binary::{kirchhoff, kirchhoff_in};
 use std::path::{Path, PathBuf};

@@ -1,10 +1,9 @@
 //! Shared helpers of the validation tests.
 //!
-//! - [`tube`]: the csv-compare tube, a line-by-line port of
-//!   `../shared/tools/tube_compare.py` (the Modelica reference-results
-//!   convention, see `../shared/reference/msl/CONVENTIONS.md` §6);
+//! - [`tube`]: the csv-compare tube of the Modelica reference-results
+//!   convention (tests/reference/msl/CONVENTIONS.md §6);
 //! - [`Csv`]: a reader for reference and result CSVs;
-//! - [`shared_dir`] / [`msl_reference_dir`]: where `../shared` is, if anywhere;
+//! - [`msl_reference_dir`]: the MSL reference results in tests/reference/msl;
 //! - [`simulate_file`] / [`simulate_on_reference_grid`]: run a model file
 //!   through the library API, the way `kirchhoff simulate` does;
 //! - [`brake`]: modes at a transient's state and brake-torque statistics;
@@ -229,31 +228,16 @@ impl Csv {
     }
 }
 
-/// The project's `../shared` folder: `$KIRCHHOFF_SHARED` when set (it must then
-/// exist), else `../shared` next to the workspace, if it is there.
-pub fn shared_dir() -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("KIRCHHOFF_SHARED") {
-        let p = PathBuf::from(p);
-        assert!(
-            p.is_dir(),
-            "KIRCHHOFF_SHARED={} is not a directory",
-            p.display()
-        );
-        return Some(p);
-    }
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared");
-    p.is_dir().then_some(p)
-}
-
-/// `../shared/reference/msl`, or `None` after printing why the caller skips.
-pub fn msl_reference_dir() -> Option<PathBuf> {
-    match shared_dir().map(|s| s.join("reference/msl")) {
-        Some(d) if d.is_dir() => Some(d),
-        _ => {
-            println!("skipped: ../shared/reference not found (a user's clone has no ../shared)");
-            None
-        }
-    }
+/// The MSL reference results shipped with the repository (tests/reference/msl, BSD-3,
+/// Modelica Association; see its README and LICENSE).
+pub fn msl_reference_dir() -> PathBuf {
+    let d = workspace_path("tests/reference/msl");
+    assert!(
+        d.is_dir(),
+        "{} is missing: the MSL reference results are part of the repository",
+        d.display()
+    );
+    d
 }
 
 /// A path relative to the workspace root.

@@ -8,7 +8,7 @@
 //! model's values and the comparison with the paper are in
 //! docs/models/sinou_whirl.md.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 

@@ -5,7 +5,7 @@
 //! simulated for its experiment (0.1 s when it has none); every written value
 //! must be finite. All failures are reported together.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::time::Instant;

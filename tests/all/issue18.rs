@@ -1,7 +1,7 @@
 //! Regression tests of issue 18 (robustness and diagnosis, round 2): each test is named
 //! after the item it guards and states the physics or the contract it checks.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

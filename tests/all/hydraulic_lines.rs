@@ -1,7 +1,7 @@
 //! hydraulic.Pipe through the real pipeline (netlist → flatten → DAE →
 //! Jacobian or transient), against the formulas of docs/theory/lines.md.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 use std::path::Path;

@@ -3,7 +3,7 @@
 //! transient reaches after the pressure ramp → modes; brake-torque variation
 //! from the simulated T(t) = tau_in + tau_out.
 
-mod common;
+use crate::common;
 
 use common::brake::{column_sum, load_with, mean_and_p2p, modes_at, simulate_to};
 

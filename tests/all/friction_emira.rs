@@ -18,7 +18,7 @@
 //! end time domain used": here the largest |X|, |Y|, |φ| over the last 0.1 s
 //! of a 0.5 s run (the self-excited cycle is established after ~0.1 s).
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 use std::path::PathBuf;

@@ -1,0 +1,30 @@
+//! The integration tests, one binary (one link on two cores): each module is one
+//! area of validation, as the file name says; `common` holds the shared helpers.
+
+mod common;
+
+mod brake_chevillot;
+mod brake_liette;
+mod brake_liette_variants;
+mod brake_liu;
+mod brake_sinou;
+mod cli_errors;
+mod docs_generated;
+mod equations_snapshots;
+mod errors_catalogue;
+mod friction_emira;
+mod fuzz_regressions;
+mod hoffmann_flutter;
+mod hydraulic_elements;
+mod hydraulic_lines;
+mod interrupt;
+mod issue18;
+mod jacobian_zoo;
+mod linear_analysis;
+mod models_zoo;
+mod msl;
+mod post_processing;
+mod rigid_connections;
+mod robustness;
+mod stability_plots;
+mod stiffness_matrix;

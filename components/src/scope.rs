@@ -326,6 +326,20 @@ impl<'a> Scope<'a> {
         v
     }
 
+    /// The number an expression stands for with the parameters the model is flattened with,
+    /// for a check of the input only (a table's times increasing): unlike [`Scope::value`]
+    /// the equations are not built from it, so the parameters stay overridable.
+    pub fn peek(&self, e: Ex<'a>) -> Option<f64> {
+        let pool = self.pool.borrow();
+        let v = pool.eval(e.id, &mut |l| match l {
+            kirchhoff_symbolic::Leaf::Param(i) => {
+                self.values.and_then(|f| f(i)).unwrap_or(f64::NAN)
+            }
+            _ => f64::NAN,
+        });
+        v.is_finite().then_some(v)
+    }
+
     /// The parameters (indices of their `Param` leaves, ascending, each once)
     /// whose numbers [`Scope::value`] has given so far: what the equations
     /// were built from and a later parameter change cannot reach.

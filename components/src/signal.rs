@@ -165,6 +165,20 @@ impl Component for Table {
                 ),
             ));
         }
+        let times: Vec<Option<f64>> = ts.iter().map(|&x| s.peek(x)).collect();
+        if let Some(i) = (1..ts.len())
+            .find(|&i| matches!((times[i - 1], times[i]), (Some(a), Some(b)) if b <= a))
+        {
+            return Err(s.bad_param(
+                "time",
+                format!(
+                    "times that increase strictly: time[{i}] = {} s is not after time[{}] = {} s",
+                    times[i].unwrap_or(f64::NAN),
+                    i - 1,
+                    times[i - 1].unwrap_or(f64::NAN)
+                ),
+            ));
+        }
         let t = s.time();
         // build from the last segment backwards: y = t < t_i ? segment_i : (later segments)
         let mut y = vs[vs.len() - 1];

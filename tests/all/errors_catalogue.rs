@@ -794,6 +794,162 @@ fn cli_usage_unknown_command() {
     expect(&["frobnicate"], 2, &["frobnicate", "Usage"]);
 }
 
+/// A number too large for a double (`NetlistError::InvalidJson`), located by its JSON path.
+#[test]
+fn netlist_number_out_of_range() {
+    expect(
+        &["check", "tests/fixtures/catalogue/number_out_of_range.json"],
+        1,
+        &["in `components.mass.params.m`", "number out of range"],
+    );
+}
+
+/// A table whose times do not increase (`FlattenError::Component`).
+#[test]
+fn flatten_table_times_decreasing() {
+    expect(
+        &[
+            "check",
+            "tests/fixtures/catalogue/table_times_decreasing.json",
+        ],
+        1,
+        &[
+            "components.profile.params.time",
+            "increase strictly",
+            "time[2] = 0.5 s",
+        ],
+    );
+}
+
+/// `check` refuses an experiment `simulate` would refuse (`CliError::Flag`).
+#[test]
+fn cli_check_experiment() {
+    expect(
+        &[
+            "check",
+            "tests/fixtures/catalogue/experiment_negative_t_end.json",
+        ],
+        1,
+        &["experiment.t_end", "must be a positive time"],
+    );
+}
+
+/// NaN given to a flag (`CliError::Flag`).
+#[test]
+fn cli_flag_not_finite() {
+    expect(
+        &[
+            "equilibrium",
+            "tests/fixtures/catalogue/ok.json",
+            "--t",
+            "NaN",
+        ],
+        1,
+        &["--t", "not a finite number"],
+    );
+    for args in [
+        vec![
+            "modes",
+            "tests/fixtures/catalogue/ok.json",
+            "--max-freq",
+            "NaN",
+        ],
+        vec![
+            "simulate",
+            "tests/fixtures/catalogue/ok.json",
+            "--rtol",
+            "inf",
+        ],
+    ] {
+        expect_status(&args, 2, &["not a finite number"]);
+    }
+    for grid in ["1:NaN:4", "NaN:10:4"] {
+        expect(
+            &[
+                "freqresp",
+                "tests/fixtures/catalogue/ok.json",
+                "--input",
+                "spring.k",
+                "--output",
+                "mass.x",
+                "--freq",
+                grid,
+            ],
+            1,
+            &["--freq", "not a finite number"],
+        );
+    }
+    expect(
+        &[
+            "sweep",
+            "tests/fixtures/catalogue/ok.json",
+            "--param",
+            "spring.k=NaN:2:3",
+        ],
+        1,
+        &["--param", "not a finite number"],
+    );
+}
+
+/// A grid of more than a million points (`CliError::Flag`).
+#[test]
+fn cli_flag_grid_too_large() {
+    expect(
+        &[
+            "freqresp",
+            "tests/fixtures/catalogue/ok.json",
+            "--input",
+            "spring.k",
+            "--output",
+            "mass.x",
+            "--freq",
+            "1:100:1e7",
+        ],
+        1,
+        &["--freq", "too large", "80.0 MB"],
+    );
+    expect(
+        &[
+            "sweep",
+            "tests/fixtures/catalogue/ok.json",
+            "--param",
+            "spring.k=1:2:1000000000",
+        ],
+        1,
+        &["--param", "too large"],
+    );
+}
+
+/// An output interval whose result would not fit in memory (`CliError::Flag`).
+#[test]
+fn cli_flag_output_rows() {
+    expect(
+        &[
+            "simulate",
+            "tests/fixtures/catalogue/ok.json",
+            "--output-interval",
+            "1e-12",
+        ],
+        1,
+        &["--output-interval", "400.0 GB", "choose a longer interval"],
+    );
+}
+
+/// A parameter that makes the equations overflow (`AnalysisError::NonFinite`).
+#[test]
+fn analysis_non_finite() {
+    expect(
+        &[
+            "equilibrium",
+            "tests/fixtures/catalogue/ok.json",
+            "--set",
+            "mass.m=1e-320",
+        ],
+        3,
+        &["not finite at the operating point", "der(mass.v)"],
+    );
+}
+
 /// Non-positive `--t-end` (`CliError::Flag`).
 #[test]
 fn cli_flag_t_end() {
@@ -1437,6 +1593,13 @@ fn numerical_no_equilibrium_initial() {
 
 /// Every entry id of this file, in docs/errors.md order.
 const ENTRIES: &[&str] = &[
+    "number_out_of_range",
+    "table_times_decreasing",
+    "check_experiment",
+    "flag_not_finite",
+    "flag_grid_too_large",
+    "flag_output_rows",
+    "analysis_non_finite",
     "expr_too_long",
     "initial_newton",
     "sliding_mode",
@@ -1719,6 +1882,7 @@ fn every_catalogue_fixture_has_an_entry() {
         "blow_up.json",
         "component_error.json",
         "duplicate_key.json",
+        "experiment_negative_t_end.json",
         "experiment_non_finite.json",
         "expr_dimension.json",
         "expr_dimension_mismatch.json",
@@ -1743,6 +1907,7 @@ fn every_catalogue_fixture_has_an_entry() {
         "non_scalar_parameter.json",
         "not_a_quantity.json",
         "null_value.json",
+        "number_out_of_range.json",
         "ok.json",
         "param_value.json",
         "parameter_cycle.json",
@@ -1752,6 +1917,7 @@ fn every_catalogue_fixture_has_an_entry() {
         "short_connection.json",
         "super_param_dimension.json",
         "super_param_text.json",
+        "table_times_decreasing.json",
         "time_not_allowed.json",
         "too_many_steps.json",
         "unknown_init_var.json",

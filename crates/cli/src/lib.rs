@@ -9,6 +9,7 @@
 // are built once, on the way out, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
+pub mod flags;
 pub mod fuzz_entry;
 pub mod linear;
 mod plot;
@@ -174,7 +175,7 @@ pub enum Command {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
         /// Only modes up to this frequency.
-        #[arg(long)]
+        #[arg(long, value_parser = flags::finite)]
         max_freq: Option<f64>,
         #[arg(long)]
         json: bool,
@@ -239,6 +240,11 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             let (m, dae) = load(&model)?;
             if let Some(outs) = &m.outputs {
                 simulate::check_output_names(&dae, outs)?;
+            }
+            // the whole file is checked: an experiment that `simulate` would refuse is an
+            // error here too (a model without t_end is complete: simulate then asks for --t-end)
+            if m.experiment.t_end.is_some() {
+                simulate::setup(&m, &dae, &simulate::SimulateArgs::for_model(&model))?;
             }
             let i = &dae.info;
             if json {

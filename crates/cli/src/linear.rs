@@ -12,14 +12,12 @@ use crate::CliError;
 fn flag_time(flag: &str, s: &Option<String>) -> Result<f64, CliError> {
     match s {
         None => Ok(0.0),
-        Some(v) => v.trim().parse::<f64>().or_else(|_| {
-            kirchhoff_netlist::parse_quantity(v)
-                .map(|q| q.0)
-                .map_err(|e| CliError::Flag {
-                    flag: flag.into(),
-                    message: format!("`{v}`: {e}"),
-                })
-        }),
+        Some(v) => crate::flags::quantity(
+            flag,
+            v,
+            kirchhoff_netlist::Dimension::TIME,
+            "a time (s, ms)",
+        ),
     }
 }
 
@@ -252,45 +250,25 @@ pub fn modes_command(
 
 /// One `--param NAME=START:STOP:COUNT`.
 fn parse_range(s: &str, log: bool) -> Result<(String, Vec<f64>), CliError> {
+    let flag = format!("--param {s}");
     let bad = |m: &str| CliError::Flag {
-        flag: format!("--param {s}"),
-        message: m.to_string(),
+        flag: flag.clone(),
+        message: m.into(),
     };
     let (name, range) = s
         .split_once('=')
+        .filter(|(_, r)| r.split(':').count() == 3)
         .ok_or_else(|| bad("expected NAME=START:STOP:COUNT"))?;
-    let parts: Vec<&str> = range.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad("expected NAME=START:STOP:COUNT"));
-    }
-    let num = |x: &str| -> Result<f64, CliError> {
-        x.trim().parse::<f64>().or_else(|_| {
-            kirchhoff_netlist::parse_quantity(x)
-                .map(|q| q.0)
-                .map_err(|e| bad(&e.to_string()))
-        })
-    };
-    let (a, b) = (num(parts[0])?, num(parts[1])?);
-    let n: usize = parts[2]
-        .trim()
-        .parse()
-        .map_err(|_| bad("COUNT must be a whole number ≥ 2"))?;
-    if n < 2 {
-        return Err(bad("COUNT must be at least 2"));
-    }
-    if log && (a <= 0.0 || b <= 0.0) {
+    let values = crate::flags::grid(&flag, range, crate::flags::Spacing::Linear)?;
+    if log && !(values[0] > 0.0 && values[values.len() - 1] > 0.0) {
         return Err(bad("--log needs positive START and STOP"));
     }
-    let values = (0..n)
-        .map(|i| {
-            let f = i as f64 / (n - 1) as f64;
-            if log {
-                (a.ln() + f * (b.ln() - a.ln())).exp()
-            } else {
-                a + f * (b - a)
-            }
-        })
-        .collect();
+    let spacing = if log {
+        crate::flags::Spacing::Log
+    } else {
+        crate::flags::Spacing::Linear
+    };
+    let values = crate::flags::grid(&flag, range, spacing)?;
     Ok((name.trim().to_string(), values))
 }
 
@@ -305,7 +283,7 @@ pub struct SweepArgs {
     pub log: bool,
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    #[arg(long)]
+    #[arg(long, value_parser = crate::flags::finite)]
     pub max_freq: Option<f64>,
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
@@ -630,32 +608,22 @@ pub fn freqresp_command(args: FreqrespArgs) -> Result<(), CliError> {
             message: "no such variable".into(),
         });
     }
+    // logarithmic spacing when START > 0, else linear
+    let flag = format!("--freq {}", args.freq);
     let bad = |m: &str| CliError::Flag {
-        flag: format!("--freq {}", args.freq),
+        flag: flag.clone(),
         message: m.into(),
     };
-    let parts: Vec<&str> = args.freq.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad("expected START:STOP:COUNT"));
+    let linear = crate::flags::grid(&flag, &args.freq, crate::flags::Spacing::Linear)?;
+    let (a, b) = (linear[0], linear[linear.len() - 1]);
+    if b <= a {
+        return Err(bad("need STOP > START"));
     }
-    let (a, b): (f64, f64) = (
-        parts[0].parse().map_err(|_| bad("START"))?,
-        parts[1].parse().map_err(|_| bad("STOP"))?,
-    );
-    let n: usize = parts[2].parse().map_err(|_| bad("COUNT"))?;
-    if n < 2 || b <= a {
-        return Err(bad("need COUNT ≥ 2 and STOP > START"));
-    }
-    let freqs: Vec<f64> = (0..n)
-        .map(|i| {
-            let f = i as f64 / (n - 1) as f64;
-            if a > 0.0 {
-                (a.ln() + f * (b.ln() - a.ln())).exp()
-            } else {
-                a + f * (b - a)
-            }
-        })
-        .collect();
+    let freqs: Vec<f64> = if a > 0.0 {
+        crate::flags::grid(&flag, &args.freq, crate::flags::Spacing::Log)?
+    } else {
+        linear
+    };
     if args.at.as_deref().is_some_and(|x| x != "equilibrium") || args.at_time.is_some() {
         let flag = if args.at_time.is_some() {
             "--at-time"

@@ -105,10 +105,10 @@ pub struct SpectrumArgs {
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub segment: Option<String>,
     /// stft: overlap of consecutive segments as a fraction in [0, 1); default 0.5.
-    #[arg(long, value_name = "F", allow_hyphen_values = true)]
+    #[arg(long, value_name = "F", allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub overlap: Option<f64>,
     /// cwt: Morlet wavenumber ω0 (trade-off of frequency against time resolution); default 6.
-    #[arg(long, value_name = "W", allow_hyphen_values = true)]
+    #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub wavenumber: Option<f64>,
     /// cwt: analysed frequencies START:STOP:COUNT in Hz; default: from the cone of influence to fs/4, 100 values.
     #[arg(long, value_name = "START:STOP:COUNT", allow_hyphen_values = true)]
@@ -123,7 +123,7 @@ pub struct SpectrumArgs {
     #[arg(long, value_name = "K")]
     pub stride: Option<usize>,
     /// fft, stft: only bins up to this frequency (Hz) in the CSV and the plot.
-    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub max_freq: Option<f64>,
     /// Output file (.csv); default: standard output.
     #[arg(long)]
@@ -730,30 +730,19 @@ fn not_for(flag: &str, method: SpectralMethod) -> CliError {
 
 /// `--freq START:STOP:COUNT` (Hz), spaced linearly or logarithmically.
 fn parse_freqs(spec: &str, scale: Scale) -> Result<Vec<f64>, CliError> {
-    let bad = |message: String| CliError::Flag {
-        flag: "--freq".into(),
-        message,
+    let spacing = match scale {
+        Scale::Linear => crate::flags::Spacing::Linear,
+        Scale::Log => crate::flags::Spacing::Log,
     };
-    let parts: Vec<&str> = spec.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad(format!("`{spec}`: expected START:STOP:COUNT (Hz)")));
+    let freqs = crate::flags::grid("--freq", spec, spacing)?;
+    let (a, b) = (freqs[0], freqs[freqs.len() - 1]);
+    if !(a > 0.0 && b > a) {
+        return Err(CliError::Flag {
+            flag: "--freq".into(),
+            message: format!("`{spec}`: expected 0 < START < STOP and COUNT >= 2"),
+        });
     }
-    let num = |s: &str| -> Result<f64, CliError> {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| bad(format!("`{s}` is not a number (Hz)")))
-    };
-    let (a, b) = (num(parts[0])?, num(parts[1])?);
-    let count: usize = parts[2]
-        .trim()
-        .parse()
-        .map_err(|_| bad(format!("`{}` is not a count", parts[2])))?;
-    if !(a > 0.0 && b > a && a.is_finite() && b.is_finite()) || count < 2 {
-        return Err(bad(format!(
-            "`{spec}`: expected 0 < START < STOP and COUNT >= 2"
-        )));
-    }
-    Ok(spaced(a, b, count, scale))
+    Ok(freqs)
 }
 
 fn spaced(a: f64, b: f64, count: usize, scale: Scale) -> Vec<f64> {

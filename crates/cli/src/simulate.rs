@@ -27,9 +27,9 @@ pub struct SimulateArgs {
     /// Override a parameter: NAME=VALUE (VALUE with units, e.g. spring.k="2 kN/m").
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub rtol: Option<f64>,
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub atol: Option<f64>,
     /// given | equilibrium
     #[arg(long)]
@@ -163,6 +163,10 @@ pub fn refuse_overwrite(flag: &str, out: &Path, model: &Path) -> Result<(), CliE
     }
     Ok(())
 }
+
+/// The most values a simulation result may hold (2 GB of f64): more is refused before the
+/// run, with the estimate, instead of aborting on the allocation.
+const MAX_RESULT_VALUES: f64 = 2.5e8;
 
 /// Parse `--set NAME=VALUE` flags (units checked against the parameter's declared dimension).
 pub fn parse_overrides_for(dae: &Dae, set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
@@ -346,6 +350,23 @@ pub fn setup(model: &Model, dae: &Dae, args: &SimulateArgs) -> Result<Simulation
             .map(|(n, _)| n.clone())
             .collect(),
     };
+    // the grid's rows hold every state (the solver's record) and every output column
+    let rows = t_end / output_interval + 1.0;
+    let per_row = (vars.len().max(dae.size()) + 1) as f64;
+    if rows * per_row > MAX_RESULT_VALUES {
+        return Err(CliError::Flag {
+            flag: if args.output_interval.is_some() {
+                "--output-interval".into()
+            } else {
+                "experiment.output_interval".into()
+            },
+            message: format!(
+                "{output_interval:e} s over {t_end:e} s makes {rows:.3e} output rows of {per_row} \
+                 values, {} of memory; at most {MAX_RESULT_VALUES:e} values: choose a longer interval",
+                crate::flags::bytes(rows * per_row * 8.0)
+            ),
+        });
+    }
     Ok(SimulationSetup {
         t_end,
         output_interval,

@@ -53,11 +53,13 @@ pub enum NetlistError {
         source: std::io::Error,
     },
 
-    #[error("{}: invalid JSON at line {line}, column {column}: {message}", .file.display())]
+    /// `path` is the JSON location of the value at that position (empty at the top level).
+    #[error("{}: invalid JSON at line {line}, column {column}{}: {message}", .file.display(), if .path.is_empty() { String::new() } else { format!(" (in `{}`)", .path) })]
     InvalidJson {
         file: PathBuf,
         line: usize,
         column: usize,
+        path: String,
         message: String,
     },
 
@@ -256,7 +258,9 @@ impl NetlistError {
     pub fn path(&self) -> String {
         use NetlistError::*;
         match self {
-            Io { file, .. } | InvalidJson { file, .. } => file.display().to_string(),
+            Io { file, .. } => file.display().to_string(),
+            InvalidJson { file, path, .. } if path.is_empty() => file.display().to_string(),
+            InvalidJson { file, path, .. } => format!("{}: {path}", file.display()),
             UnknownOverride { name, .. } => name.clone(),
             WrongType { path, .. }
             | UnknownKey { path, .. }

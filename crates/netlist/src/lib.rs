@@ -21,6 +21,7 @@
 
 pub mod error;
 pub mod expr;
+mod json_path;
 pub mod load;
 pub mod model;
 pub mod raw;

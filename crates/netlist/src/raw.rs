@@ -241,6 +241,7 @@ pub(crate) fn parse_raw_labeled(
             file: origin.to_path_buf(),
             line: e.line(),
             column: e.column(),
+            path: crate::json_path::json_path_at(json, e.line(), e.column()),
             message: msg.strip_suffix(&suffix).unwrap_or(&msg).to_string(),
         }
     })?;
@@ -731,7 +732,7 @@ mod tests {
         let e = raw("{\"format\": \"kirchhoff/1\",\n \"name\": }").unwrap_err();
         assert_eq!(
             e.to_string(),
-            "t.json: invalid JSON at line 2, column 10: expected value"
+            "t.json: invalid JSON at line 2, column 10 (in `name`): expected value"
         );
 
         let e =

@@ -9,10 +9,13 @@
 // are built once, on the way out, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
+pub mod diagram;
+pub mod display;
 pub mod fuzz_entry;
 pub mod linear;
 mod plot;
 pub mod post;
+pub mod report;
 pub mod simulate;
 pub mod system;
 
@@ -200,6 +203,10 @@ pub enum Command {
     Spectrum(post::SpectrumArgs),
     /// Mean, min, max, peak-to-peak, RMS and std of result columns over a time window.
     Metrics(post::MetricsArgs),
+    /// Draw the netlist as a schematic (SVG or PNG).
+    Diagram(diagram::DiagramArgs),
+    /// Write one self-contained HTML report: diagram, parameters, check, plots, modes, sweep.
+    Report(report::ReportArgs),
 }
 
 /// Run the command line; the exit status follows the contract.
@@ -271,6 +278,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Sweep(args) => linear::sweep_command(args),
         Command::Spectrum(args) => post::spectrum_command(args),
         Command::Metrics(args) => post::metrics_command(args),
+        Command::Diagram(args) => diagram::command(args),
+        Command::Report(args) => report::command(args),
         Command::Freqresp(args) => linear::freqresp_command(args),
         Command::Linearize(args) => linear::linearize_command(args),
         Command::Equilibrium {

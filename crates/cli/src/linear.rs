@@ -133,6 +133,26 @@ pub fn equilibrium_command(
     Ok(())
 }
 
+/// The modes of the linearisation at state `y` (time `t`, parameters `p`), with the
+/// relations (contacts, friction modes) as they stand there.
+pub fn modes_at(
+    dae: &Dae,
+    t: f64,
+    y: &[f64],
+    p: &[f64],
+) -> Result<Vec<kirchhoff_analysis::Mode>, CliError> {
+    let mut regs = vec![0.0; dae.scratch_len().max(1)];
+    let live = dae.relations_now(t, y, p, &mut regs);
+    let lin = linearize(dae, t, y, p, Some(&live)).map_err(|e| CliError::Analysis {
+        flag: "modes".into(),
+        source: e,
+    })?;
+    modes(&lin).map_err(|e| CliError::Analysis {
+        flag: "modes".into(),
+        source: e,
+    })
+}
+
 pub fn modes_command(
     model: &Path,
     at: Option<String>,
@@ -184,16 +204,7 @@ pub fn modes_command(
             (t, eq.y, p, "equilibrium")
         }
     };
-    let mut regs = vec![0.0; dae.scratch_len().max(1)];
-    let live = dae.relations_now(t, &y, &p, &mut regs);
-    let lin = linearize(&dae, t, &y, &p, Some(&live)).map_err(|e| CliError::Analysis {
-        flag: "modes".into(),
-        source: e,
-    })?;
-    let mut ms = modes(&lin).map_err(|e| CliError::Analysis {
-        flag: "modes".into(),
-        source: e,
-    })?;
+    let mut ms = modes_at(&dae, t, &y, &p)?;
     if let Some(f) = max_freq {
         ms.retain(|m| m.freq_hz <= f);
     }
@@ -251,7 +262,7 @@ pub fn modes_command(
 }
 
 /// One `--param NAME=START:STOP:COUNT`.
-fn parse_range(s: &str, log: bool) -> Result<(String, Vec<f64>), CliError> {
+pub fn parse_range(s: &str, log: bool) -> Result<(String, Vec<f64>), CliError> {
     let bad = |m: &str| CliError::Flag {
         flag: format!("--param {s}"),
         message: m.to_string(),
@@ -520,7 +531,13 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
             } else {
                 "frequency [Hz]"
             };
-            crate::plot::root_locus(plot, &title, &names[0], freq_label, &pts)?;
+            crate::plot::root_locus(
+                plot,
+                &title,
+                &param_label(&dae, &names[0]),
+                freq_label,
+                &pts,
+            )?;
         } else {
             let cells: Vec<(f64, f64, Option<f64>)> = lines
                 .iter()
@@ -536,7 +553,12 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                     (p.values[0], p.values[1], worst)
                 })
                 .collect();
-            crate::plot::stability_map(plot, &title, (&names[0], &names[1]), &cells)?;
+            crate::plot::stability_map(
+                plot,
+                &title,
+                (&param_label(&dae, &names[0]), &param_label(&dae, &names[1])),
+                &cells,
+            )?;
         }
     }
     match &args.out {
@@ -563,6 +585,19 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
         println!("{}", serde_json::json!({ "hopf": list }));
     }
     Ok(())
+}
+
+/// A swept parameter with its SI unit, for plot axes: `k_pad [N/m]`.
+pub fn param_label(dae: &Dae, name: &str) -> String {
+    let dim = dae
+        .params
+        .by_name
+        .get(name)
+        .and_then(|&i| dae.params.dims.get(i as usize).copied().flatten());
+    match dim {
+        Some(d) if !d.is_none() => format!("{name} [{}]", d.si_name()),
+        _ => name.to_string(),
+    }
 }
 
 fn write_file(path: &std::path::Path, text: &str) -> Result<(), CliError> {

@@ -1050,6 +1050,7 @@ pub fn spectrum_command(args: SpectrumArgs) -> Result<(), CliError> {
                     Scale::Linear,
                     colour,
                     "amplitude",
+                    None,
                 )?;
             }
         }
@@ -1126,11 +1127,16 @@ pub fn spectrum_command(args: SpectrumArgs) -> Result<(), CliError> {
             if let Some(plot) = &args.plot {
                 heat_map(
                     plot,
-                    &format!("Morlet CWT of {} (ω0 = {})", args.vars[0], fmt_g(w0)),
+                    &format!(
+                        "Morlet CWT of {} (ω0 = {}; shaded: cone of influence)",
+                        args.vars[0],
+                        fmt_g(w0)
+                    ),
                     &tf,
                     scale,
                     colour,
                     "|W| (amplitude)",
+                    Some(w0),
                 )?;
             }
         }
@@ -1243,7 +1249,11 @@ fn edges(c: &[f64]) -> Vec<f64> {
 
 /// Time × frequency heat map with a colour bar; frequency axis linear or
 /// logarithmic (drawn as log10 f with labels in Hz), colour linear or
-/// logarithmic (60 dB below the maximum).
+/// logarithmic (60 dB below the maximum). With `coi = Some(ω0)` (a Morlet
+/// CWT) the cone of influence is shaded: within the e-folding time
+/// `√2·s = √2·ω0/(2π f)` of either end of the record the transform feels the
+/// edge (Torrence & Compo 1998, §3g).
+#[allow(clippy::too_many_arguments)]
 fn heat_map(
     path: &Path,
     title: &str,
@@ -1251,13 +1261,19 @@ fn heat_map(
     freq_scale: Scale,
     colour: Scale,
     label: &str,
+    coi: Option<f64>,
 ) -> Result<(), CliError> {
     let size = (1100, 650);
     render!(
         path,
         size,
-        draw_heat(title, tf, freq_scale, colour, label, 300)
+        draw_heat(title, tf, freq_scale, colour, label, 300, coi)
     )
+}
+
+/// The cone of influence's half-width at frequency `f` for a Morlet wavelet of wavenumber `w0`.
+pub fn coi_time(f: f64, w0: f64) -> f64 {
+    std::f64::consts::SQRT_2 * w0 / (2.0 * std::f64::consts::PI * f)
 }
 
 fn draw_heat<DB: DrawingBackend>(
@@ -1268,6 +1284,7 @@ fn draw_heat<DB: DrawingBackend>(
     colour: Scale,
     label: &str,
     max_columns: usize,
+    coi: Option<f64>,
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
@@ -1349,6 +1366,35 @@ fn draw_heat<DB: DrawingBackend>(
             })
         }))
         .map_err(err)?;
+    if let Some(w0) = coi {
+        let (ta, tb) = (tf.time[0], tf.time[tf.time.len() - 1]);
+        let shade = WHITE.mix(0.55).filled();
+        let mut left = Vec::new();
+        let mut right = Vec::new();
+        for (r, &i) in rows.iter().enumerate() {
+            let tau = coi_time(tf.freq[i], w0).min(tb - ta);
+            let (y_lo, y_hi) = (y_edges[r], y_edges[r + 1]);
+            chart
+                .draw_series([
+                    Rectangle::new([(t_edges[0], y_lo), (ta + tau, y_hi)], shade),
+                    Rectangle::new(
+                        [(tb - tau, y_lo), (t_edges[t_edges.len() - 1], y_hi)],
+                        shade,
+                    ),
+                ])
+                .map_err(err)?;
+            left.push((ta + tau, y_centres[r]));
+            right.push((tb - tau, y_centres[r]));
+        }
+        for line in [left, right] {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    line,
+                    WHITE.stroke_width(2),
+                )))
+                .map_err(err)?;
+        }
+    }
     let mut cb = ChartBuilder::on(&bar)
         .margin(10)
         .margin_top(40)

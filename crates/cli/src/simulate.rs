@@ -40,9 +40,16 @@ pub struct SimulateArgs {
     /// Print solver statistics to standard error.
     #[arg(long)]
     pub stats: bool,
-    /// Plot the written variables to a .png or .svg file.
+    /// Plot the written variables to a .png or .svg file (8 panels a page; more pages as FILE-2.png, …).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Display units of the plot: UNIT for every variable of its dimension, VAR=UNIT for one
+    /// (comma separated: `bar,mm,kN` or `chamber.p=bar`).
+    #[arg(long, value_delimiter = ',')]
+    pub units: Vec<String>,
+    /// Variables to overlay in one panel of the plot (comma separated; repeatable).
+    #[arg(long = "plot-group", value_name = "A,B")]
+    pub plot_group: Vec<String>,
 }
 
 impl SimulateArgs {
@@ -61,6 +68,8 @@ impl SimulateArgs {
             solver: None,
             stats: false,
             plot: None,
+            units: Vec::new(),
+            plot_group: Vec::new(),
         }
     }
 }
@@ -565,13 +574,21 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
     }
     if let Some(plot) = &args.plot {
         crate::plot::register_font()?;
-        let cols: Vec<(String, Vec<f64>)> = result
-            .names
-            .iter()
-            .cloned()
-            .zip(result.columns.iter().cloned())
-            .collect();
-        crate::plot::time_plot(plot, &model.name, &result.time, &cols)?;
+        let units = crate::display::UnitChoice::parse(&args.units)?;
+        let dim_of = |n: &str| {
+            dae.units
+                .get(n)
+                .copied()
+                .unwrap_or(kirchhoff_netlist::Dimension::NONE)
+        };
+        let panels = crate::plot::result_panels(
+            &result.names,
+            &result.columns,
+            &dim_of,
+            &units,
+            &args.plot_group,
+        )?;
+        crate::plot::time_plot(plot, &model.name, &result.time, &panels)?;
     }
     Ok(())
 }

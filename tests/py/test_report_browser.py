@@ -1,0 +1,139 @@
+"""Issue 17: the HTML report of a shipped brake model in headless Chromium.
+
+Renders `kirchhoff report models/brakes/liette_caliper.json --simulate --modes`
+in Debian's chromium (driven by playwright, never its own browser download),
+and checks what an engineer opening the file would see: no console error, one
+diagram block per component, a plot with the asked (overlaid) traces, a value
+with its unit under the cursor, a unit menu that converts (40 bar is 4 MPa),
+and a screenshot kept as an artefact under target/issue17/.
+"""
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+MODEL = ROOT / "models" / "brakes" / "liette_caliper.json"
+ARTEFACTS = ROOT / "target" / "issue17"
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+
+
+def kirchhoff_binary():
+    """The built CLI: $KIRCHHOFF_BIN, else target/{debug,release}/kirchhoff, else build it."""
+    given = os.environ.get("KIRCHHOFF_BIN")
+    if given:
+        return Path(given)
+    for profile in ("debug", "release"):
+        p = ROOT / "target" / profile / "kirchhoff"
+        if p.exists():
+            return p
+    subprocess.run(["cargo", "build", "--bin", "kirchhoff"], cwd=ROOT, check=True)
+    return ROOT / "target" / "debug" / "kirchhoff"
+
+
+def top_level_components(model_path):
+    """Component names the netlist declares (the file does not extend another)."""
+    return list(json.loads(model_path.read_text())["components"].keys())
+
+
+@pytest.fixture(scope="module")
+def report():
+    ARTEFACTS.mkdir(parents=True, exist_ok=True)
+    out = ARTEFACTS / "liette_caliper_report.html"
+    if out.exists():
+        out.unlink()
+    subprocess.run(
+        [str(kirchhoff_binary()), "report", str(MODEL), "--out", str(out),
+         "--simulate", "--t-end", "0.4 s", "--modes",
+         "--plot-group", "contact_in.N,contact_out.N", "--units", "bar,mm,kN"],
+        cwd=ROOT, check=True)
+    return out
+
+
+@pytest.fixture(scope="module")
+def page(report):
+    if not Path(CHROMIUM).exists():
+        message = f"no chromium at {CHROMIUM} (Debian's chromium package; .ci/run installs it)"
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as p:
+        browser = p.chromium.launch(
+            executable_path=CHROMIUM,
+            args=["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                  "--disable-component-update", "--no-first-run"])
+        pg = browser.new_page(viewport={"width": 1280, "height": 900})
+        errors = []
+        requests = []
+        pg.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        pg.on("pageerror", lambda e: errors.append(str(e)))
+        pg.on("request", lambda r: requests.append(r.url))
+        pg.goto(report.as_uri())
+        pg.wait_for_selector("body[data-ready='1']", timeout=20000)
+        pg.errors = errors
+        pg.requests = requests
+        yield pg
+        browser.close()
+
+
+def test_issue17_report_opens_without_console_errors_or_network(page):
+    assert page.errors == []
+    # self-contained: the only request is the file itself
+    assert all(u.startswith("file:") or u.startswith("data:") for u in page.requests), page.requests
+
+
+def test_issue17_report_diagram_has_one_node_per_component(page):
+    names = page.eval_on_selector_all(".kirchhoff-diagram g.node", "els => els.map(e => e.dataset.name)")
+    assert sorted(names) == sorted(top_level_components(MODEL))
+
+
+def test_issue17_report_plot_has_the_asked_traces(page):
+    traces = page.eval_on_selector_all("#plots .chart", "els => els.map(e => e.dataset.traces)")
+    assert "contact_in.N,contact_out.N" in traces, traces
+    # every output of the model is plotted once
+    plotted = sorted(n for t in traces for n in t.split(","))
+    outputs = json.loads(MODEL.read_text())["outputs"]
+    assert plotted == sorted(outputs)
+    # the overlay shows both normal forces in one legend, in kN
+    legend = page.locator("#plots .chart[data-traces='contact_in.N,contact_out.N'] .u-legend")
+    assert "contact_in.N" in legend.inner_text() and "contact_out.N" in legend.inner_text()
+
+
+def hover_value(page, trace):
+    chart = page.locator(f"#plots .chart[data-traces='{trace}']")
+    box = chart.locator(".u-over").bounding_box()
+    # 80 % of the way along the time axis: the pressure has ramped to 40 bar
+    page.mouse.move(box["x"] + 0.8 * box["width"], box["y"] + 0.5 * box["height"])
+    return chart.locator(".u-legend .u-series").nth(1).locator(".u-value").inner_text()
+
+
+def test_issue17_hover_shows_a_value_with_its_unit(page):
+    text = hover_value(page, "chamber.p")
+    value, unit = text.split(" ", 1)
+    assert unit == "bar", text
+    # the ramp (0 -> 40 bar from 50 to 250 ms) has saturated at 0.8 * 0.4 s = 0.32 s
+    assert abs(float(value) - 40.0) < 1.0, text
+    ARTEFACTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(ARTEFACTS / "liette_caliper_report.png"), full_page=True)
+    assert (ARTEFACTS / "liette_caliper_report.png").stat().st_size > 10000
+
+
+def test_issue17_unit_menu_converts_the_plots(page):
+    page.select_option("select[data-dim='Pa']", label="MPa")
+    text = hover_value(page, "chamber.p")
+    value, unit = text.split(" ", 1)
+    assert unit == "MPa" and abs(float(value) - 4.0) < 0.1, text
+    axis = page.locator("#plots .chart[data-traces='chamber.p'] .u-axis").nth(1).inner_text()
+    assert "MPa" in axis
+
+
+def test_issue17_modes_table_lists_frequency_damping_participation(page):
+    headers = page.eval_on_selector_all("#modes th", "els => els.map(e => e.textContent)")
+    assert any("frequency" in h for h in headers) and any("damping" in h for h in headers)
+    assert any("participation" in h for h in headers)
+    rows = page.locator("#modes tbody tr").count()
+    assert rows > 3

@@ -103,32 +103,60 @@ def test_issue17_report_plot_has_the_asked_traces(page):
     assert "contact_in.N" in legend.inner_text() and "contact_out.N" in legend.inner_text()
 
 
-def hover_value(page, trace):
+def hover(page, trace):
+    """Move the cursor 80 % along the time axis of the plot of `trace`; the legend's
+    (time, first value) texts."""
     chart = page.locator(f"#plots .chart[data-traces='{trace}']")
-    box = chart.locator(".u-over").bounding_box()
-    # 80 % of the way along the time axis: the pressure has ramped to 40 bar
-    page.mouse.move(box["x"] + 0.8 * box["width"], box["y"] + 0.5 * box["height"])
-    return chart.locator(".u-legend .u-series").nth(1).locator(".u-value").inner_text()
+    over = chart.locator(".u-over")
+    over.scroll_into_view_if_needed()
+    box = over.bounding_box()
+    page.mouse.move(box["x"] + 0.5 * box["width"], box["y"] + 0.5 * box["height"])
+    page.mouse.move(box["x"] + 0.8 * box["width"], box["y"] + 0.5 * box["height"], steps=5)
+    values = chart.locator(".u-legend .u-series .u-value")
+    return values.nth(0).inner_text(), values.nth(1).inner_text()
 
 
-def test_issue17_hover_shows_a_value_with_its_unit(page):
-    text = hover_value(page, "chamber.p")
+@pytest.fixture(scope="module")
+def chamber_pressure():
+    """chamber.p [Pa] by time from `kirchhoff simulate` itself (the same experiment)."""
+    out = subprocess.run(
+        [str(kirchhoff_binary()), "simulate", str(MODEL), "--t-end", "0.4 s", "--vars", "chamber.p"],
+        cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    rows = [line.split(",") for line in out.strip().splitlines()[1:]]
+    return [(float(t), float(p)) for t, p in rows]
+
+
+def expected_at(table, time_text):
+    t_text, unit = time_text.split(" ")
+    assert unit == "s", time_text
+    t = float(t_text)
+    # the legend shows 5 significant digits of the row's time: the nearest row
+    return min(table, key=lambda r: abs(r[0] - t))[1]
+
+
+def test_issue17_hover_shows_a_value_with_its_unit(page, chamber_pressure):
+    time_text, text = hover(page, "chamber.p")
     value, unit = text.split(" ", 1)
     assert unit == "bar", text
-    # the ramp (0 -> 40 bar from 50 to 250 ms) has saturated at 0.8 * 0.4 s = 0.32 s
-    assert abs(float(value) - 40.0) < 1.0, text
+    # the value under the cursor is the simulated pressure at that time, in bar (1 bar = 1e5 Pa)
+    p = expected_at(chamber_pressure, time_text)
+    assert abs(float(value) - p / 1e5) <= 1e-4 * abs(p / 1e5), (time_text, text, p)
+    # 0.32 s is after the ramp: 40 bar with the disc's thickness variation on it
+    assert 30.0 < float(value) < 55.0, text
     ARTEFACTS.mkdir(parents=True, exist_ok=True)
     page.screenshot(path=str(ARTEFACTS / "liette_caliper_report.png"), full_page=True)
     assert (ARTEFACTS / "liette_caliper_report.png").stat().st_size > 10000
 
 
-def test_issue17_unit_menu_converts_the_plots(page):
+def test_issue17_unit_menu_converts_the_plots(page, chamber_pressure):
     page.select_option("select[data-dim='Pa']", label="MPa")
-    text = hover_value(page, "chamber.p")
+    time_text, text = hover(page, "chamber.p")
     value, unit = text.split(" ", 1)
-    assert unit == "MPa" and abs(float(value) - 4.0) < 0.1, text
-    axis = page.locator("#plots .chart[data-traces='chamber.p'] .u-axis").nth(1).inner_text()
-    assert "MPa" in axis
+    p = expected_at(chamber_pressure, time_text)
+    assert unit == "MPa" and abs(float(value) - p / 1e6) <= 1e-4 * abs(p / 1e6), (time_text, text, p)
+    axis = page.locator("#plots .chart[data-traces='chamber.p']").get_attribute("data-y-label")
+    assert axis == "[MPa]"
+    page.select_option("select[data-dim='Pa']", label="bar")
 
 
 def test_issue17_modes_table_lists_frequency_damping_participation(page):

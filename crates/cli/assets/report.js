@@ -14,12 +14,25 @@
     return s === "-0" ? "0" : s;
   }
 
-  // Tick labels: as many decimals as the tick step needs, zero written "0".
+  // Digits after the leading one that the step needs: 0 for 0.02, 1 for 0.025.
+  function stepDigits(step) {
+    var e = Math.floor(Math.log10(step) + 1e-9);
+    var m = step / Math.pow(10, e);
+    for (var d = 0; d < 6; d++) {
+      var scaled = m * Math.pow(10, d);
+      if (Math.abs(scaled - Math.round(scaled)) < 1e-6 * scaled) return { exp: e, extra: d };
+    }
+    return { exp: e, extra: 6 };
+  }
+
+  // Tick labels: as many decimals as the tick step needs (uPlot's steps may be
+  // 2.5·10^k), zero written "0".
   function fmtTicks(u, splits) {
     var step = splits.length > 1 ? Math.abs(splits[1] - splits[0]) : 1;
     var mag = 0;
     splits.forEach(function (v) { mag = Math.max(mag, Math.abs(v)); });
-    var stepExp = Math.floor(Math.log10(step) + 1e-9);
+    var sd = stepDigits(step);
+    var stepExp = sd.exp - sd.extra;
     return splits.map(function (v) {
       if (Math.abs(v) < 1e-6 * step) return "0";
       if (mag >= 1e5 || mag < 1e-3) {
@@ -134,6 +147,9 @@
         });
       });
       var x0 = T.time[0], x1 = T.time[T.time.length - 1];
+      var yLabel = "[" + units.join(", ") + "]";
+      // uPlot draws the axes on a canvas: the label is also kept where tools can read it
+      chartDiv.setAttribute("data-y-label", yLabel);
       var opts = {
         width: plotWidth(),
         height: 300,
@@ -141,7 +157,7 @@
         scales: { x: { time: false } },
         axes: [
           { label: "time [s]", values: fmtTicks },
-          { label: "[" + units.join(", ") + "]", values: fmtTicks, size: 70 }
+          { label: yLabel, values: fmtTicks, size: 70 }
         ],
         cursor: { drag: { x: true, y: false } },
         plugins: [zoomPan(x0, x1)]
@@ -187,6 +203,8 @@
     var positive = S.values.every(function (v) { return v > 0; });
     var ratio = S.values.length > 1 ? S.values[S.values.length - 1] / S.values[0] : 1;
     var log = positive && ratio > 50;
+    // red marks the unstable points: the modes take the other colours
+    var colours = PALETTE.filter(function (c) { return c !== "#d62728"; });
     function chart(key, label, unit) {
       var data = [S.values];
       var series = [{ label: S.label, value: function (u, v) { return fmtValue(v); } }];
@@ -194,12 +212,24 @@
         data.push(m[key]);
         series.push({
           label: "mode " + m.index,
-          stroke: PALETTE[k % PALETTE.length],
+          stroke: colours[k % colours.length],
           width: 0,
           paths: function () { return null; },
-          points: { show: true, size: 6, fill: PALETTE[k % PALETTE.length] },
+          points: { show: true, size: 6, fill: colours[k % colours.length] },
           value: function (u, v) { return v == null ? "—" : fmtValue(v) + (unit ? " " + unit : ""); }
         });
+        // the mode's unstable points again, as red rings over the dots
+        if (m.stable.some(function (st) { return st === false; })) {
+          data.push(m[key].map(function (v, i) { return m.stable[i] === false ? v : null; }));
+          series.push({
+            label: "mode " + m.index + " unstable",
+            stroke: "#d50000",
+            width: 0,
+            paths: function () { return null; },
+            points: { show: true, size: 11, width: 2, stroke: "#d50000", fill: "rgba(0,0,0,0)" },
+            value: function (u, v) { return v == null ? "—" : fmtValue(v) + (unit ? " " + unit : ""); }
+          });
+        }
       });
       var div = el("div", { "class": "chart", "data-traces": S.series.map(function (m) { return "mode " + m.index; }).join(",") });
       host.appendChild(div);

@@ -376,6 +376,8 @@ fn colour_bar<DB: DrawingBackend>(
         .y_labels(Y_LABELS)
         .y_desc(label)
         .y_label_formatter(&fmt)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 13))
         .draw()
         .map_err(err)?;
     let steps = 100;
@@ -402,7 +404,7 @@ fn locus<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, ("sans-serif", 20)).map_err(err)?;
     let (top, bottom) = root.split_vertically(450);
-    let (top, bar) = top.split_horizontally(870);
+    let (top, bar) = top.split_horizontally(860);
     let (p0, p1) = bounds(pts.iter().map(|p| p.0));
     let unit = |v: f64| {
         if p1 > p0 {
@@ -506,7 +508,7 @@ fn map<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(err)?;
     let any_unstable = cells.iter().any(|c| c.2.is_some());
     let (main, bar) = if any_unstable {
-        root.split_horizontally(760)
+        root.split_horizontally(860)
     } else {
         (root.clone(), root.margin(0, 0, 0, 0))
     };

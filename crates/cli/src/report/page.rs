@@ -240,7 +240,7 @@ pub fn html(d: &ReportData, expand: bool) -> String {
     if let Some(sw) = &d.sweep {
         let _ = write!(
             s,
-            "<section id=\"sweep\"><h2>Sweep of {}</h2><p class=\"help\">Modes at each point's equilibrium{}; hollow points are unstable.</p><div id=\"sweep-plots\"></div></section>\n",
+            "<section id=\"sweep\"><h2>Sweep of {}</h2><p class=\"help\">Modes at each point's equilibrium{}; unstable points are ringed in red.</p><div id=\"sweep-plots\"></div></section>\n",
             esc(&sw.label),
             if sw.failures > 0 {
                 format!(" ({} points failed and are left out)", sw.failures)

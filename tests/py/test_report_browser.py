@@ -159,6 +159,50 @@ def test_issue17_unit_menu_converts_the_plots(page, chamber_pressure):
     page.select_option("select[data-dim='Pa']", label="bar")
 
 
+def time_at(page, trace, fraction):
+    """The time the legend shows with the cursor at `fraction` of the plot's width."""
+    over = page.locator(f"#plots .chart[data-traces='{trace}'] .u-over")
+    over.scroll_into_view_if_needed()
+    box = over.bounding_box()
+    page.mouse.move(box["x"] + fraction * box["width"], box["y"] + 0.5 * box["height"], steps=3)
+    text = page.locator(f"#plots .chart[data-traces='{trace}'] .u-legend .u-value").nth(0).inner_text()
+    return float(text.split(" ")[0]), box
+
+
+def test_issue17_wheel_zooms_and_shift_drag_pans(page):
+    trace = "rotor.w"
+    t_edge, box = time_at(page, trace, 0.9)
+    t_mid, _ = time_at(page, trace, 0.5)
+    # the 0.4 s run spans the width: 0.9 of it is 0.36 s
+    assert abs(t_edge - 0.36) < 0.01 and abs(t_mid - 0.2) < 0.01, (t_edge, t_mid)
+    page.mouse.wheel(0, -300)  # zoom in about the cursor (at mid-width)
+    t_edge_zoomed, _ = time_at(page, trace, 0.9)
+    assert t_mid < t_edge_zoomed < t_edge - 0.02, (t_mid, t_edge_zoomed, t_edge)
+    # Shift+drag to the right pans towards earlier times
+    page.keyboard.down("Shift")
+    page.mouse.move(box["x"] + 0.5 * box["width"], box["y"] + 0.5 * box["height"])
+    page.mouse.down()
+    page.mouse.move(box["x"] + 0.7 * box["width"], box["y"] + 0.5 * box["height"], steps=5)
+    page.mouse.up()
+    page.keyboard.up("Shift")
+    t_edge_panned, _ = time_at(page, trace, 0.9)
+    assert t_edge_panned < t_edge_zoomed - 0.005, (t_edge_panned, t_edge_zoomed)
+    # double-click zooms out to the whole run
+    page.mouse.dblclick(box["x"] + 0.5 * box["width"], box["y"] + 0.5 * box["height"])
+    t_back, _ = time_at(page, trace, 0.9)
+    assert abs(t_back - t_edge) < 0.005, (t_back, t_edge)
+
+
+def test_issue17_overlay_menu_adds_a_curve(page):
+    k = page.eval_on_selector_all(
+        "#plots .card", "cs => cs.findIndex(c => c.querySelector('.chart').dataset.traces === 'chamber.p')")
+    assert k >= 0
+    card = page.locator("#plots .card").nth(k)
+    card.locator("select.overlay").select_option(label="rotor.w")
+    assert card.locator(".chart").get_attribute("data-traces") == "chamber.p,rotor.w"
+    assert "rotor.w" in card.locator(".u-legend").inner_text()
+
+
 def test_issue17_modes_table_lists_frequency_damping_participation(page):
     headers = page.eval_on_selector_all("#modes th", "els => els.map(e => e.textContent)")
     assert any("frequency" in h for h in headers) and any("damping" in h for h in headers)

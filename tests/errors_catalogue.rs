@@ -986,6 +986,80 @@ fn cli_flag_plot_extension() {
     );
 }
 
+/// `--units` names no unit (`CliError::Flag`), before the run.
+#[test]
+fn cli_flag_units() {
+    expect(
+        &[
+            "simulate",
+            "tests/fixtures/catalogue/ok.json",
+            "--plot",
+            "x.svg",
+            "--units",
+            "furlong",
+        ],
+        1,
+        &["--units furlong", "unknown unit `furlong`"],
+    );
+}
+
+/// `--units VAR=UNIT` of the wrong dimension (`CliError::Flag`).
+#[test]
+fn cli_flag_units_dimension() {
+    expect(
+        &[
+            "simulate",
+            "tests/fixtures/catalogue/ok.json",
+            "--plot",
+            "x.svg",
+            "--units",
+            "mass.x=bar",
+        ],
+        1,
+        &[
+            "--units mass.x=bar",
+            "`mass.x` is in m",
+            "expected a unit such as m, mm",
+        ],
+    );
+}
+
+/// `--plot-group` mixing units (`CliError::Flag`).
+#[test]
+fn cli_flag_plot_group() {
+    expect(
+        &[
+            "simulate",
+            "tests/fixtures/catalogue/ok.json",
+            "--plot",
+            "x.svg",
+            "--plot-group",
+            "mass.x,spring.f",
+        ],
+        1,
+        &[
+            "--plot-group mass.x,spring.f",
+            "shown in m",
+            "one value axis",
+        ],
+    );
+}
+
+/// `report --out` that is not HTML (`CliError::Flag`).
+#[test]
+fn cli_flag_report_out() {
+    expect(
+        &[
+            "report",
+            "tests/fixtures/catalogue/ok.json",
+            "--out",
+            "r.htm",
+        ],
+        1,
+        &["--out", "`r.htm`", "name the file .html"],
+    );
+}
+
 /// `--out` in a folder that does not exist (`CliError::Io`).
 #[test]
 fn cli_io_out() {
@@ -1513,6 +1587,10 @@ const ENTRIES: &[&str] = &[
     "flag_out_extension",
     "flag_out_model",
     "flag_plot_extension",
+    "flag_units",
+    "flag_units_dimension",
+    "flag_plot_group",
+    "flag_report_out",
     "io_out",
     "flag_equilibrium_t",
     "flag_modes_at",

@@ -38,7 +38,7 @@ pub fn variable_values(dae: &Dae, t: f64, y: &[f64], p: &[f64]) -> Vec<(String, 
 
 /// The state and parameter vector (with its discrete part) the transient from the model's
 /// start reaches at `t`, as `kirchhoff simulate --t-end t` computes it.
-fn transient_state_at(
+pub fn transient_state_at(
     model: &Path,
     m: &kirchhoff_netlist::Model,
     dae: &kirchhoff_flatten::Dae,

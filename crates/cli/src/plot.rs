@@ -631,10 +631,11 @@ pub fn result_panels(
             .unwrap_or_else(|| vec![i]);
         let unit = &shown[members[0]];
         if let Some(&j) = members.iter().find(|&&j| shown[j].name != unit.name) {
+            let listed: Vec<&str> = members.iter().map(|&k| names[k].as_str()).collect();
             return Err(CliError::Flag {
-                flag: "--plot-group".into(),
+                flag: format!("--plot-group {}", listed.join(",")),
                 message: format!(
-                    "`{}` is shown in {} and `{}` in {}: the curves of a panel share one value axis (give them one unit with --units)",
+                    "`{}` is shown in {} and `{}` in {}: the curves of a panel share one value axis, so group variables of one dimension and one display unit",
                     names[members[0]], unit.name, names[j], shown[j].name
                 ),
             });

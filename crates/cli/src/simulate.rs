@@ -548,6 +548,32 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
             });
         }
     }
+    let units = crate::display::UnitChoice::parse(&args.units)?;
+    let dim_of = |n: &str| {
+        dae.units
+            .get(n)
+            .copied()
+            .unwrap_or(kirchhoff_netlist::Dimension::NONE)
+    };
+    match &args.plot {
+        // the display units and groups are checked before the run, on the variables' names
+        Some(_) => {
+            let empty = vec![Vec::new(); setup.vars.len()];
+            crate::plot::result_panels(&setup.vars, &empty, &dim_of, &units, &args.plot_group)?;
+        }
+        None if !args.units.is_empty() || !args.plot_group.is_empty() => {
+            return Err(CliError::Flag {
+                flag: if args.units.is_empty() {
+                    "--plot-group"
+                } else {
+                    "--units"
+                }
+                .into(),
+                message: "shapes the plot: add --plot FILE.png or FILE.svg".into(),
+            });
+        }
+        None => {}
+    }
     let start = initial_state(&model, &dae, args.initial.as_deref())?;
     let result = run_simulation_from(&dae, &setup, start)?;
     if args.stats {
@@ -574,13 +600,6 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
     }
     if let Some(plot) = &args.plot {
         crate::plot::register_font()?;
-        let units = crate::display::UnitChoice::parse(&args.units)?;
-        let dim_of = |n: &str| {
-            dae.units
-                .get(n)
-                .copied()
-                .unwrap_or(kirchhoff_netlist::Dimension::NONE)
-        };
         let panels = crate::plot::result_panels(
             &result.names,
             &result.columns,

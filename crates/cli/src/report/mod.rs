@@ -29,9 +29,13 @@ pub struct ReportArgs {
     /// Run the transient (the model's experiment, or --t-end) and plot its outputs.
     #[arg(long)]
     pub simulate: bool,
-    /// List the modes at the static equilibrium.
+    /// List the modes at the static equilibrium (or at --at-time).
     #[arg(long)]
     pub modes: bool,
+    /// With --modes: take them at the transient's state at this time (as `modes --at-time`),
+    /// for a model without a static equilibrium (a spinning disc).
+    #[arg(long, allow_hyphen_values = true)]
+    pub at_time: Option<String>,
     /// Sweep one parameter, NAME=START:STOP:COUNT: modes at each point's equilibrium.
     #[arg(long, allow_hyphen_values = true, value_name = "NAME=START:STOP:COUNT")]
     pub sweep: Option<String>,
@@ -78,6 +82,8 @@ pub struct ReportData<'a> {
     pub panels: Vec<Vec<usize>>,
     pub units: crate::display::UnitChoice,
     pub modes: Option<Vec<kirchhoff_analysis::Mode>>,
+    /// The time of the transient the modes were taken at; `None`: the static equilibrium.
+    pub modes_at: Option<f64>,
     pub sweep: Option<SweepData>,
 }
 
@@ -162,8 +168,15 @@ fn gather<'a>(
         panels: Vec::new(),
         units,
         modes: None,
+        modes_at: None,
         sweep: None,
     };
+    if args.at_time.is_some() && !args.modes {
+        return Err(CliError::Flag {
+            flag: "--at-time".into(),
+            message: "chooses where --modes are taken; add --modes".into(),
+        });
+    }
     if args.simulate {
         let sim_args = SimulateArgs {
             t_end: args.t_end.clone(),
@@ -190,17 +203,28 @@ fn gather<'a>(
         });
     }
     if args.modes {
-        let eq = kirchhoff_analysis::equilibrium(
-            dae,
-            &dae.p,
-            &dae.y0(),
-            &kirchhoff_analysis::EquilibriumOptions::default(),
-        )
-        .map_err(|e| CliError::Analysis {
-            flag: "--modes".into(),
-            source: e,
-        })?;
-        let mut ms = crate::linear::modes_at(dae, 0.0, &eq.y, &dae.p)?;
+        let (t, y, p) = match &args.at_time {
+            Some(s) => {
+                let t = crate::simulate::parse_time_flag("--at-time", s)?;
+                let (y, p) = crate::linear::transient_state_at(&args.model, model, dae, t)?;
+                (t, y, p)
+            }
+            None => {
+                let eq = kirchhoff_analysis::equilibrium(
+                    dae,
+                    &dae.p,
+                    &dae.y0(),
+                    &kirchhoff_analysis::EquilibriumOptions::default(),
+                )
+                .map_err(|e| CliError::Analysis {
+                    flag: "--modes".into(),
+                    source: e,
+                })?;
+                (0.0, eq.y, dae.p.clone())
+            }
+        };
+        let mut ms = crate::linear::modes_at(dae, t, &y, &p)?;
+        data.modes_at = args.at_time.as_ref().map(|_| t);
         if let Some(f) = args.max_freq {
             ms.retain(|m| m.freq_hz <= f);
         }

@@ -102,9 +102,13 @@ fn parameters_section(d: &ReportData) -> String {
     s
 }
 
-fn modes_section(ms: &[kirchhoff_analysis::Mode]) -> String {
-    let mut s = String::from(
-        "<section id=\"modes\"><h2>Modes at the static equilibrium</h2><table class=\"modes\"><thead><tr><th>#</th><th>frequency [Hz]</th><th>damping ratio ζ</th><th>Re λ [1/s]</th><th>Im λ [rad/s]</th><th>stable</th><th>participation (where the mode lives)</th></tr></thead><tbody>",
+fn modes_section(ms: &[kirchhoff_analysis::Mode], at: Option<f64>) -> String {
+    let place = match at {
+        Some(t) => format!("at t = {} s of the transient", num(t)),
+        None => "at the static equilibrium".into(),
+    };
+    let mut s = format!(
+        "<section id=\"modes\"><h2>Modes {place}</h2><table class=\"modes\"><thead><tr><th>#</th><th>frequency [Hz]</th><th>damping ratio ζ</th><th>Re λ [1/s]</th><th>Im λ [rad/s]</th><th>stable</th><th>participation (where the mode lives)</th></tr></thead><tbody>"
     );
     for m in ms {
         let mut top: Vec<_> = m
@@ -235,7 +239,7 @@ pub fn html(d: &ReportData, expand: bool) -> String {
         );
     }
     if let Some(ms) = &d.modes {
-        s.push_str(&modes_section(ms));
+        s.push_str(&modes_section(ms, d.modes_at));
     }
     if let Some(sw) = &d.sweep {
         let _ = write!(

@@ -169,7 +169,7 @@ pub fn fmt_tick(v: f64, step: f64, magnitude: f64) -> String {
         return "0".into();
     }
     let step_exp = (step.log10() + 1e-9).floor() as i32;
-    if magnitude >= 1e5 || magnitude < 1e-3 {
+    if !(1e-3..1e5).contains(&magnitude) {
         let e = v.abs().log10().floor() as i32;
         let d = (e - step_exp).max(0) as usize;
         return format!("{v:.d$e}");

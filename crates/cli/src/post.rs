@@ -1276,6 +1276,7 @@ pub fn coi_time(f: f64, w0: f64) -> f64 {
     std::f64::consts::SQRT_2 * w0 / (2.0 * std::f64::consts::PI * f)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn draw_heat<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     title: &str,

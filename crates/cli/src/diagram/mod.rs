@@ -396,7 +396,9 @@ fn curve(a: (f64, f64), na: (f64, f64), b: (f64, f64), nb: (f64, f64)) -> Vec<(f
 }
 
 fn draw_net(items: &mut Vec<Item>, blocks: &[Block], n: &Net) {
-    let ends: Vec<((f64, f64), (f64, f64), String)> = n
+    // (position, outward normal, `block.port`) of each end
+    type End = ((f64, f64), (f64, f64), String);
+    let ends: Vec<End> = n
         .members
         .iter()
         .filter_map(|(b, label)| {

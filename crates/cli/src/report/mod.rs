@@ -65,12 +65,15 @@ pub struct ReportArgs {
     pub expand: bool,
 }
 
+/// One mode at one sweep point: (mode index, frequency [Hz], damping ratio, stable).
+pub type ModeAt = (usize, f64, f64, bool);
+
 /// A parameter sweep's modes.
 pub struct SweepData {
     pub label: String,
     pub values: Vec<f64>,
-    /// Per point: (mode index, frequency [Hz], damping ratio, stable).
-    pub modes: Vec<Vec<(usize, f64, f64, bool)>>,
+    /// Per point: its modes.
+    pub modes: Vec<Vec<ModeAt>>,
     pub failures: usize,
 }
 

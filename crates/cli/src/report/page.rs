@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use super::{dim_of, ReportData};
+use super::{dim_of, ModeAt, ReportData};
 use crate::display::{choices, DisplayUnit};
 
 const UPLOT_JS: &str = include_str!("../../assets/uPlot.iife.min.js");
@@ -179,7 +179,7 @@ fn data_json(d: &ReportData) -> serde_json::Value {
         let series: Vec<serde_json::Value> = indices
             .iter()
             .map(|&k| {
-                let pick = |f: &dyn Fn(&(usize, f64, f64, bool)) -> serde_json::Value| {
+                let pick = |f: &dyn Fn(&ModeAt) -> serde_json::Value| {
                     sw.modes
                         .iter()
                         .map(|pt| pt.iter().find(|m| m.0 == k).map(f).unwrap_or(serde_json::Value::Null))
@@ -220,19 +220,19 @@ pub fn html(d: &ReportData, expand: bool) -> String {
         s.push_str(" <a href=\"#sweep\">sweep</a>");
     }
     s.push_str("</nav></header>\n<main>\n");
-    let _ = write!(
+    let _ = writeln!(
         s,
-        "<section id=\"diagram\"><h2>Diagram</h2><div class=\"diagram\">{diagram}</div></section>\n"
+        "<section id=\"diagram\"><h2>Diagram</h2><div class=\"diagram\">{diagram}</div></section>"
     );
     s.push_str(&check_section(d));
     s.push_str(&parameters_section(d));
     if let Some(r) = &d.transient {
-        let _ = write!(
+        let _ = writeln!(
             s,
             "<section id=\"results\"><h2>Transient</h2><p class=\"help\">{} rows to t = {} s ({} solver steps). \
              Drag to zoom in time, double-click to zoom out, wheel to zoom, Shift+drag to pan; \
              the legend shows the values under the cursor (click a name to hide its curve). \
-             Units apply to every plot.</p><div id=\"unit-bar\"></div><div id=\"plots\"></div></section>\n",
+             Units apply to every plot.</p><div id=\"unit-bar\"></div><div id=\"plots\"></div></section>",
             r.time.len(),
             num(r.time.last().copied().unwrap_or(0.0)),
             r.stats.steps
@@ -242,9 +242,9 @@ pub fn html(d: &ReportData, expand: bool) -> String {
         s.push_str(&modes_section(ms, d.modes_at));
     }
     if let Some(sw) = &d.sweep {
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "<section id=\"sweep\"><h2>Sweep of {}</h2><p class=\"help\">Modes at each point's equilibrium{}; unstable points are ringed in red.</p><div id=\"sweep-plots\"></div></section>\n",
+            "<section id=\"sweep\"><h2>Sweep of {}</h2><p class=\"help\">Modes at each point's equilibrium{}; unstable points are ringed in red.</p><div id=\"sweep-plots\"></div></section>",
             esc(&sw.label),
             if sw.failures > 0 {
                 format!(" ({} points failed and are left out)", sw.failures)
@@ -253,9 +253,9 @@ pub fn html(d: &ReportData, expand: bool) -> String {
             }
         );
     }
-    let _ = write!(
+    let _ = writeln!(
         s,
-        "</main><footer>Written by kirchhoff {}. Plots drawn with uPlot (MIT licence, below).<details><summary>uPlot licence</summary><pre>{}</pre></details></footer>\n",
+        "</main><footer>Written by kirchhoff {}. Plots drawn with uPlot (MIT licence, below).<details><summary>uPlot licence</summary><pre>{}</pre></details></footer>",
         env!("CARGO_PKG_VERSION"),
         esc(UPLOT_LICENSE)
     );

@@ -348,12 +348,14 @@ fn unstable_colour(u: f64) -> RGBColor {
 }
 
 /// A vertical colour bar on `area`: `colour(u)`, u from 0 to 1, over the values `lo..hi`,
-/// with ticks and `label` on its axis.
-fn colour_bar<DB: DrawingBackend>(
+/// with ticks and `label` on its axis; the tick labels are [`fmt_tick`]'s unless `labels`
+/// writes them (a logarithmic scale).
+pub(crate) fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     (lo, hi): (f64, f64),
     label: &str,
     colour: &dyn Fn(f64) -> RGBColor,
+    labels: Option<&dyn Fn(&f64) -> String>,
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let hi = if hi > lo {
@@ -362,12 +364,13 @@ fn colour_bar<DB: DrawingBackend>(
         lo + 1e-12 * (1.0 + lo.abs())
     };
     let (step, mag) = tick_step(lo, hi, Y_LABELS);
-    let fmt = |v: &f64| fmt_tick(*v, step, mag);
+    let ticks = |v: &f64| fmt_tick(*v, step, mag);
+    let fmt: &dyn Fn(&f64) -> String = labels.unwrap_or(&ticks);
     let mut cb = ChartBuilder::on(area)
         .margin(10)
         .margin_top(30)
         .x_label_area_size(30)
-        .y_label_area_size(75)
+        .y_label_area_size(88)
         .build_cartesian_2d(0.0..1.0, lo..hi)
         .map_err(err)?;
     cb.configure_mesh()
@@ -375,7 +378,7 @@ fn colour_bar<DB: DrawingBackend>(
         .disable_x_axis()
         .y_labels(Y_LABELS)
         .y_desc(label)
-        .y_label_formatter(&fmt)
+        .y_label_formatter(fmt)
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 13))
         .draw()
@@ -445,7 +448,7 @@ fn locus<DB: DrawingBackend>(
             .map(|p| Circle::new((p.1, p.2), 2, param_colour(unit(p.0)).filled())),
     )
     .map_err(err)?;
-    colour_bar(&bar, (p0, p1), param, &param_colour)?;
+    colour_bar(&bar, (p0, p1), param, &param_colour, None)?;
     let (f0, f1) = bounds(pts.iter().map(|p| p.3));
     let (xs, xm) = tick_step(p0, p1, X_LABELS);
     let (ys, ym) = tick_step(f0, f1, Y_LABELS);
@@ -565,6 +568,7 @@ fn map<DB: DrawingBackend>(
             (f0, f1),
             "frequency of the most unstable mode [Hz]",
             &unstable_colour,
+            None,
         )?;
     }
     root.present().map_err(err)?;

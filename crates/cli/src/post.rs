@@ -1396,36 +1396,11 @@ fn draw_heat<DB: DrawingBackend>(
                 .map_err(err)?;
         }
     }
-    let mut cb = ChartBuilder::on(&bar)
-        .margin(10)
-        .margin_top(40)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..1.0, c_lo..c_hi)
-        .map_err(err)?;
     let label_c = |v: &f64| match colour {
         Scale::Log => format!("{:.1e}", 10f64.powf(*v)),
         Scale::Linear => format!("{v:.2e}"),
     };
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc(label)
-        .y_label_formatter(&label_c)
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 14))
-        .draw()
-        .map_err(err)?;
-    let steps = 100;
-    cb.draw_series((0..steps).map(|i| {
-        let a = c_lo + (c_hi - c_lo) * i as f64 / steps as f64;
-        let b = c_lo + (c_hi - c_lo) * (i + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, a), (1.0, b)],
-            viridis((i as f64 + 0.5) / steps as f64).filled(),
-        )
-    }))
-    .map_err(err)?;
+    crate::plot::colour_bar(&bar, (c_lo, c_hi), label, &viridis, Some(&label_c))?;
     root.present().map_err(err)?;
     Ok(())
 }

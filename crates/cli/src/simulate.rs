@@ -423,6 +423,11 @@ pub fn initial_state(
     if !from_equilibrium {
         return Ok(None);
     }
+    static_equilibrium(dae, "--initial equilibrium").map(Some)
+}
+
+/// The static equilibrium from the start values, sources at t = 0; a failure names `flag`.
+pub fn static_equilibrium(dae: &Dae, flag: &str) -> Result<Vec<f64>, CliError> {
     let eq = kirchhoff_analysis::equilibrium(
         dae,
         &dae.p,
@@ -430,10 +435,10 @@ pub fn initial_state(
         &kirchhoff_analysis::EquilibriumOptions::default(),
     )
     .map_err(|e| CliError::Analysis {
-        flag: "--initial equilibrium".into(),
+        flag: flag.into(),
         source: e,
     })?;
-    Ok(Some(eq.y))
+    Ok(eq.y)
 }
 
 /// Run a transient from a given solver vector (e.g. a static equilibrium), or from the model's start values.

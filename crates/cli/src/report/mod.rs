@@ -212,19 +212,11 @@ fn gather<'a>(
                 let (y, p) = crate::linear::transient_state_at(&args.model, model, dae, t)?;
                 (t, y, p)
             }
-            None => {
-                let eq = kirchhoff_analysis::equilibrium(
-                    dae,
-                    &dae.p,
-                    &dae.y0(),
-                    &kirchhoff_analysis::EquilibriumOptions::default(),
-                )
-                .map_err(|e| CliError::Analysis {
-                    flag: "--modes".into(),
-                    source: e,
-                })?;
-                (0.0, eq.y, dae.p.clone())
-            }
+            None => (
+                0.0,
+                crate::simulate::static_equilibrium(dae, "--modes")?,
+                dae.p.clone(),
+            ),
         };
         let mut ms = crate::linear::modes_at(dae, t, &y, &p)?;
         data.modes_at = args.at_time.as_ref().map(|_| t);

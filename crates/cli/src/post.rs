@@ -1404,3 +1404,31 @@ fn draw_heat<DB: DrawingBackend>(
     root.present().map_err(err)?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shaded cone of influence is where the record's edge matters: for a
+    /// sine of amplitude 1 the zero padding halves |W| at the edge itself (half
+    /// the wavelet's Gaussian envelope is outside the record), and at the
+    /// cone's boundary, `√2 σ_t` in (σ_t = ω0/(2π f), the envelope's standard
+    /// deviation), the lost part is the Gaussian tail beyond √2 σ: |W| ≈
+    /// Φ(√2) ≈ 0.92 of the amplitude, 0.99 a further σ_t in.
+    #[test]
+    fn issue17_the_cone_of_influence_bounds_the_edge_effect() {
+        let (f, dt, w0) = (10.0, 1e-3, 6.0);
+        let x: Vec<f64> = (0..2000)
+            .map(|k| (2.0 * std::f64::consts::PI * f * k as f64 * dt).cos())
+            .collect();
+        let w = cwt(&x, dt, &[f], w0, &mut FftPlanner::new());
+        let at = |t: f64| w[0][(t / dt).round() as usize];
+        let coi = coi_time(f, w0);
+        let sigma = w0 / (2.0 * std::f64::consts::PI * f);
+        assert!((coi - std::f64::consts::SQRT_2 * sigma).abs() < 1e-15);
+        assert!((at(0.0) - 0.5).abs() < 0.1, "at the edge {}", at(0.0));
+        assert!((at(coi) - 0.92).abs() < 0.05, "at the cone {}", at(coi));
+        assert!(at(coi + sigma) > 0.97, "inside {}", at(coi + sigma));
+        assert!((at(1.0) - 1.0).abs() < 0.01, "mid-record {}", at(1.0));
+    }
+}

@@ -4,8 +4,12 @@ Renders `kirchhoff report models/brakes/liette_caliper.json --simulate --modes`
 in Debian's chromium (driven by playwright, never its own browser download),
 and checks what an engineer opening the file would see: no console error, one
 diagram block per component, a plot with the asked (overlaid) traces, a value
-with its unit under the cursor, a unit menu that converts (40 bar is 4 MPa),
-and a screenshot kept as an artefact under target/issue17/.
+with its unit under the cursor (the pressure `kirchhoff simulate` writes, in
+bar), a unit menu that converts it (to MPa), zoom, pan and overlay, and a
+screenshot kept as an artefact under target/issue17/.
+
+Run: python3 -m venv .venv && .venv/bin/pip install -r tests/py/requirements.txt &&
+     .venv/bin/python -m pytest tests/py
 """
 
 import json
@@ -22,14 +26,11 @@ CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
 
 
 def kirchhoff_binary():
-    """The built CLI: $KIRCHHOFF_BIN, else target/{debug,release}/kirchhoff, else build it."""
+    """The CLI under test: $KIRCHHOFF_BIN, else the debug build, brought up to date by cargo
+    (a no-op when it is), so that a stale binary is never what the test reads."""
     given = os.environ.get("KIRCHHOFF_BIN")
     if given:
         return Path(given)
-    for profile in ("debug", "release"):
-        p = ROOT / "target" / profile / "kirchhoff"
-        if p.exists():
-            return p
     subprocess.run(["cargo", "build", "--bin", "kirchhoff"], cwd=ROOT, check=True)
     return ROOT / "target" / "debug" / "kirchhoff"
 

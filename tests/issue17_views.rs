@@ -290,3 +290,34 @@ fn issue17_tick_labels_have_no_negative_zero() {
         .fold(0.0, f64::max);
     assert!(top > 1e-6 && top <= 5.25e-6, "{y_ticks:?}");
 }
+
+/// The FFT of a JSON result (which carries units) labels its amplitude axis
+/// with the variable's unit: the amplitude of `x` is in the unit of `x`.
+#[test]
+fn issue17_fft_plot_of_a_json_result_names_the_unit() {
+    let json = scratch("ms.json");
+    let r = kirchhoff(&[
+        "simulate",
+        "models/examples/mass_spring.json",
+        "--out",
+        json.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let plot = scratch("ms_fft.svg");
+    let r = kirchhoff(&[
+        "spectrum",
+        json.to_str().unwrap(),
+        "--var",
+        "mass.x",
+        "--out",
+        scratch("ms_fft.csv").to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let texts = svg_texts(&std::fs::read_to_string(&plot).unwrap());
+    assert!(
+        texts.iter().any(|t| t == "mass.x amplitude [m]"),
+        "{texts:?}"
+    );
+}

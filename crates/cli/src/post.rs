@@ -164,9 +164,22 @@ pub struct Series {
     pub names: Vec<String>,
     /// One column per name, aligned with `time`.
     pub columns: Vec<Vec<f64>>,
+    /// The SI unit of each column where the file says (a JSON result's `units`; CSV has none).
+    pub units: Vec<Option<String>>,
 }
 
 impl Series {
+    /// ` [unit]` of the column `name` when the file gave it, for plot labels.
+    pub fn unit_bracket(&self, name: &str) -> String {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .and_then(|i| self.units[i].clone())
+            .filter(|u| !u.is_empty() && u != "1")
+            .map(|u| format!(" [{u}]"))
+            .unwrap_or_default()
+    }
+
     /// The column `name`, or an error that lists the available ones.
     pub fn column(&self, name: &str) -> Result<&[f64], CliError> {
         match self.names.iter().position(|n| n == name) {
@@ -276,6 +289,7 @@ fn parse_csv(path: &str, text: &str) -> Result<Series, CliError> {
         path: path.to_string(),
         time,
         names: head[1..].to_vec(),
+        units: vec![None; columns.len()],
         columns,
     })
 }
@@ -345,11 +359,21 @@ fn parse_json(path: &str, text: &str) -> Result<Series, CliError> {
         names.push(n.clone());
         columns.push(c);
     }
+    let units = names
+        .iter()
+        .map(|n| {
+            root.get("units")
+                .and_then(|u| u.get(n))
+                .and_then(|u| u.as_str())
+                .map(str::to_string)
+        })
+        .collect();
     Ok(Series {
         path: path.to_string(),
         time,
         names,
         columns,
+        units,
     })
 }
 
@@ -971,7 +995,12 @@ pub fn spectrum_command(args: SpectrumArgs) -> Result<(), CliError> {
                     .vars
                     .iter()
                     .zip(&spectra)
-                    .map(|(n, s)| (format!("{n} amplitude"), s.amp.clone()))
+                    .map(|(n, s)| {
+                        (
+                            format!("{n} amplitude{}", series.unit_bracket(n)),
+                            s.amp.clone(),
+                        )
+                    })
                     .collect();
                 crate::plot::xy_plot(
                     plot,

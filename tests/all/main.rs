@@ -18,6 +18,7 @@ mod hoffmann_flutter;
 mod hydraulic_elements;
 mod hydraulic_lines;
 mod interrupt;
+mod issue17_views;
 mod issue18;
 mod jacobian_zoo;
 mod linear_analysis;

@@ -40,9 +40,16 @@ pub struct SimulateArgs {
     /// Print solver statistics to standard error.
     #[arg(long)]
     pub stats: bool,
-    /// Plot the written variables to a .png or .svg file.
+    /// Plot the written variables to a .png or .svg file (8 panels a page; more pages as FILE-2.png, …).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Display units of the plot: UNIT for every variable of its dimension, VAR=UNIT for one
+    /// (comma separated: `bar,mm,kN` or `chamber.p=bar`).
+    #[arg(long, value_delimiter = ',')]
+    pub units: Vec<String>,
+    /// Variables to overlay in one panel of the plot (comma separated; repeatable).
+    #[arg(long = "plot-group", value_name = "A,B")]
+    pub plot_group: Vec<String>,
 }
 
 impl SimulateArgs {
@@ -61,6 +68,8 @@ impl SimulateArgs {
             solver: None,
             stats: false,
             plot: None,
+            units: Vec::new(),
+            plot_group: Vec::new(),
         }
     }
 }
@@ -435,6 +444,11 @@ pub fn initial_state(
     if !from_equilibrium {
         return Ok(None);
     }
+    static_equilibrium(dae, "--initial equilibrium").map(Some)
+}
+
+/// The static equilibrium from the start values, sources at t = 0; a failure names `flag`.
+pub fn static_equilibrium(dae: &Dae, flag: &str) -> Result<Vec<f64>, CliError> {
     let eq = kirchhoff_analysis::equilibrium(
         dae,
         &dae.p,
@@ -442,10 +456,10 @@ pub fn initial_state(
         &kirchhoff_analysis::EquilibriumOptions::default(),
     )
     .map_err(|e| CliError::Analysis {
-        flag: "--initial equilibrium".into(),
+        flag: flag.into(),
         source: e,
     })?;
-    Ok(Some(eq.y))
+    Ok(eq.y)
 }
 
 /// Run a transient from a given solver vector (e.g. a static equilibrium), or from the model's start values.
@@ -560,6 +574,32 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
             });
         }
     }
+    let units = crate::display::UnitChoice::parse(&args.units)?;
+    let dim_of = |n: &str| {
+        dae.units
+            .get(n)
+            .copied()
+            .unwrap_or(kirchhoff_netlist::Dimension::NONE)
+    };
+    match &args.plot {
+        // the display units and groups are checked before the run, on the variables' names
+        Some(_) => {
+            let empty = vec![Vec::new(); setup.vars.len()];
+            crate::plot::result_panels(&setup.vars, &empty, &dim_of, &units, &args.plot_group)?;
+        }
+        None if !args.units.is_empty() || !args.plot_group.is_empty() => {
+            return Err(CliError::Flag {
+                flag: if args.units.is_empty() {
+                    "--plot-group"
+                } else {
+                    "--units"
+                }
+                .into(),
+                message: "shapes the plot: add --plot FILE.png or FILE.svg".into(),
+            });
+        }
+        None => {}
+    }
     let start = initial_state(&model, &dae, args.initial.as_deref())?;
     let result = run_simulation_from(&dae, &setup, start)?;
     if args.stats {
@@ -586,13 +626,14 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
     }
     if let Some(plot) = &args.plot {
         crate::plot::register_font()?;
-        let cols: Vec<(String, Vec<f64>)> = result
-            .names
-            .iter()
-            .cloned()
-            .zip(result.columns.iter().cloned())
-            .collect();
-        crate::plot::time_plot(plot, &model.name, &result.time, &cols)?;
+        let panels = crate::plot::result_panels(
+            &result.names,
+            &result.columns,
+            &dim_of,
+            &units,
+            &args.plot_group,
+        )?;
+        crate::plot::time_plot(plot, &model.name, &result.time, &panels)?;
     }
     Ok(())
 }

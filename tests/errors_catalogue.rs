@@ -1762,6 +1762,18 @@ fn every_catalogue_fixture_has_an_entry() {
         "unknown_super_param.json",
         "unknown_super_port.json",
         "wrong_type.json",
+        // issue 14 / 18: component definitions and parameter domains (tests/issue14_errors.rs)
+        "def_der_parameter.json",
+        "def_dimension.json",
+        "def_extends_cycle.json",
+        "def_partial_type.json",
+        "def_shadows_library.json",
+        "def_unbalanced.json",
+        "def_unknown_domain.json",
+        "def_unknown_name.json",
+        "negative_mass.json",
+        "negative_viscosity.json",
+        "zero_volume.json",
     ];
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalogue");
     let mut orphans = Vec::new();

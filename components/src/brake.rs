@@ -34,7 +34,7 @@ static PAD_DISC_CONTACT: ComponentSpec = ComponentSpec {
         real("d", Dimension::DAMPING, Default(0.0), "pad normal contact damping"),
         real("gap", Dimension::LENGTH, Default(0.0), "clearance at which contact begins"),
         real("mu", Dimension::NONE, Default(0.4), "pad friction coefficient"),
-        real("R_eff", Dimension::LENGTH, Required, "effective friction radius"),
+        real("R_eff", Dimension::LENGTH, Required, "effective friction radius").positive(),
         real("w_reg", Dimension::FREQUENCY, Default(0.1), "slip speed of the tanh regularisation of sign(w_rel) [rad/s]"),
         real("side", Dimension::NONE, Default(1.0), "+1: pad on the −x side pressing in +x; −1: pad on the +x side"),
     ],
@@ -187,8 +187,8 @@ static ANNULAR_CONTACT: ComponentSpec = ComponentSpec {
         optional_port("rotor_phi", ROT, "rotor spin about X (else it spins at w_rotor): braked by the friction torque"),
     ],
     params: &[
-        real("Ri", Dimension::LENGTH, Required, "inner radius of the rubbing annulus"),
-        real("Re", Dimension::LENGTH, Required, "outer radius of the rubbing annulus"),
+        real("Ri", Dimension::LENGTH, Required, "inner radius of the rubbing annulus").non_negative(),
+        real("Re", Dimension::LENGTH, Required, "outer radius of the rubbing annulus").positive(),
         real("K1", STRESS_PER_LENGTH, Required, "linear coefficient of the contact stress [N/m³]"),
         real("K2", STRESS_PER_LENGTH2, Default(0.0), "quadratic coefficient of the contact stress [N/m⁴]"),
         real("K3", STRESS_PER_LENGTH3, Default(0.0), "cubic coefficient of the contact stress [N/m⁵]"),
@@ -202,6 +202,7 @@ static ANNULAR_CONTACT: ComponentSpec = ComponentSpec {
             dim: Dimension::NONE,
             default: DefaultValue::Text("full"),
             doc: "`full`: permanent contact, closed forms (chevillot App. A); `separating`: the stress is cut where the faces part",
+            bounds: Bounds::ANY,
         },
         real("n_theta", Dimension::NONE, Default(32.0), "angles of the ϑ quadrature of the `separating` law (an integer, 8…512; fixed when the model is flattened, `--set` and sweeps of it are refused)"),
     ],
@@ -470,7 +471,7 @@ static BRAKE_ROD: ComponentSpec = ComponentSpec {
     params: &[
         real("K_rod", Dimension::STIFFNESS, Required, "axial stiffness of the rod"),
         real("alpha", Dimension::NONE, Default(0.0), "offset angle of the rod out of the disc plane [rad]"),
-        real("R_e", Dimension::LENGTH, Required, "distance from the axle to the rod axis"),
+        real("R_e", Dimension::LENGTH, Required, "distance from the axle to the rod axis").positive(),
         real("d_e", Dimension::LENGTH, Default(0.0), "axial (lateral) offset of the rod lug from the housing plane"),
         ParamSpec {
             name: "law",
@@ -478,6 +479,7 @@ static BRAKE_ROD: ComponentSpec = ComponentSpec {
             dim: Dimension::NONE,
             default: DefaultValue::Text("rod"),
             doc: "`rod`: conservative two-force member; `sinou`: eq. 15 as printed (non-symmetric for α ≠ 0)",
+            bounds: Bounds::ANY,
         },
     ],
     vars: &[

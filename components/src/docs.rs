@@ -29,7 +29,7 @@ pub fn page(c: &dyn Component) -> String {
     }
     if !s.params.is_empty() {
         md.push_str(
-            "\n## Parameters\n\n| name | unit | default | description |\n|---|---|---|---|\n",
+            "\n## Parameters\n\n| name | unit | default | domain | description |\n|---|---|---|---|---|\n",
         );
         for p in s.params {
             let unit = match p.kind {
@@ -52,8 +52,13 @@ pub fn page(c: &dyn Component) -> String {
                 DefaultValue::Text(t) => format!("`{t}`"),
                 DefaultValue::Optional => "optional".to_string(),
             };
+            let domain = if p.bounds.is_any() {
+                String::new()
+            } else {
+                p.bounds.to_string()
+            };
             md.push_str(&format!(
-                "| `{}` | {unit} | {default} | {} |\n",
+                "| `{}` | {unit} | {default} | {domain} | {} |\n",
                 p.name, p.doc
             ));
         }
@@ -65,7 +70,18 @@ pub fn page(c: &dyn Component) -> String {
             md.push_str(&format!("| `{}` | {} | {}{st} |\n", v.name, v.dim, v.doc));
         }
     }
-    if let Ok(iso) = Isolated::symbolic(c) {
+    if let Some(d) = c.definition() {
+        md.push_str("\n## Equations\n\nAs written in its definition");
+        if let Some(b) = &d.extends {
+            md.push_str(&format!(", the first ones from its base `{}`", b.value));
+        }
+        md.push_str(":\n\n```\n");
+        for e in &d.equations {
+            md.push_str(&e.value.0);
+            md.push('\n');
+        }
+        md.push_str("```\n");
+    } else if let Ok(iso) = Isolated::symbolic(c) {
         md.push_str("\n## Equations\n\nAs emitted by the component (ports as `port.var`, parameters by name):\n\n```\n");
         for e in iso.printed() {
             md.push_str(&e);

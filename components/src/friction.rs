@@ -222,6 +222,7 @@ macro_rules! friction_params {
                 dim: $crate::Dimension::NONE,
                 default: $crate::Optional,
                 doc: "rows [relative speed (SI), mu] for a speed-dependent coefficient, linear between rows",
+                bounds: $crate::Bounds::ANY,
             },
             $crate::real("peak", $crate::Dimension::NONE, $crate::Default(1.0), "break-away factor: stuck until the friction exceeds peak·mu(0)·cgeo·fn"),
             $crate::real("cgeo", $cgeo_dim, $crate::Default(1.0), $cgeo_doc),

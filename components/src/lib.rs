@@ -12,6 +12,8 @@
 //! the solvers.
 
 pub mod brake;
+pub mod definition;
+pub mod dimcheck;
 pub mod docs;
 pub mod friction;
 pub mod hydraulic;
@@ -23,6 +25,7 @@ mod spec;
 pub mod testing;
 pub mod translational;
 
+pub use definition::{to_symbolic, DefinedComponent, DefinitionError, Library, LowerError};
 pub use kirchhoff_netlist::units::Dimension;
 pub use registry::{lookup, registry};
 pub use scope::{

@@ -1,7 +1,9 @@
 //! Every component type of the library, by netlist type name. Adding a
 //! component is its type in a domain module plus one line here.
 
-use crate::{brake, hydraulic, rotational, signal, translational, Component};
+use std::sync::OnceLock;
+
+use crate::{brake, hydraulic, rotational, signal, translational, Component, Library};
 
 static REGISTRY: &[&dyn Component] = &[
     &translational::Fixed,
@@ -68,17 +70,29 @@ static REGISTRY: &[&dyn Component] = &[
     &signal::Saturation,
 ];
 
-/// All component types, in reference order.
-pub fn registry() -> &'static [&'static dyn Component] {
+/// The components written in Rust, in reference order.
+pub fn rust_registry() -> &'static [&'static dyn Component] {
     REGISTRY
 }
 
-/// The component of a netlist `type` name.
-pub fn lookup(type_name: &str) -> Option<&'static dyn Component> {
+/// The Rust component of a netlist `type` name.
+pub fn rust_lookup(type_name: &str) -> Option<&'static dyn Component> {
     REGISTRY
         .iter()
         .copied()
         .find(|c| c.spec().type_name == type_name)
+}
+
+/// All built-in component types, in reference order: the Rust components,
+/// then the definition files built into the library.
+pub fn registry() -> &'static [&'static dyn Component] {
+    static ALL: OnceLock<Vec<&'static dyn Component>> = OnceLock::new();
+    ALL.get_or_init(|| Library::builtin().components())
+}
+
+/// The built-in component of a netlist `type` name.
+pub fn lookup(type_name: &str) -> Option<&'static dyn Component> {
+    Library::builtin().lookup(type_name)
 }
 
 #[cfg(test)]

@@ -35,7 +35,7 @@ static INERTIA: ComponentSpec = ComponentSpec {
     summary: "Rotating body with moment of inertia J.",
     doc: "`a.phi = phi`, `b.phi = phi`, `w = der(phi)`, `J·der(w) = a.tau + b.tau`.",
     ports: &[port("a", ROT, "flange a"), port("b", ROT, "flange b")],
-    params: &[real("J", Dimension::INERTIA, Required, "moment of inertia")],
+    params: &[real("J", Dimension::INERTIA, Required, "moment of inertia").positive()],
     vars: &[
         state("phi", Dimension::NONE, "angle [rad]"),
         state("w", Dimension::FREQUENCY, "angular velocity [rad/s]"),
@@ -275,7 +275,7 @@ static RACK_PINION: ComponentSpec = ComponentSpec {
     summary: "Ideal rotational–translational converter (pinion of a given radius on a rack).",
     doc: "`trans.x = radius·rot.phi`, `rot.tau + radius·trans.f = 0` (lossless: power in = power out).",
     ports: &[port("rot", ROT, "pinion flange"), port("trans", TRANS, "rack flange")],
-    params: &[real("radius", Dimension::LENGTH, Required, "pinion radius")],
+    params: &[real("radius", Dimension::LENGTH, Required, "pinion radius").positive()],
     vars: &[],
 };
 impl Component for RackPinion {

@@ -559,6 +559,17 @@ impl<'a> Scope<'a> {
         }
     }
 
+    /// A netlist expression (a definition's equation side) as an expression
+    /// of the pool; `resolve` gives the leaf of each name.
+    pub fn lower(
+        &self,
+        e: &kirchhoff_netlist::Expr,
+        resolve: &dyn Fn(&str) -> Option<ExprId>,
+    ) -> Result<Ex<'a>, crate::LowerError> {
+        let id = crate::to_symbolic(&mut self.pool.borrow_mut(), e, resolve)?;
+        Ok(self.ex(id))
+    }
+
     /// The equation `lhs = rhs`.
     pub fn eq(&mut self, lhs: impl Into<Operand<'a>>, rhs: impl Into<Operand<'a>>) {
         let like = self.num(0.0);

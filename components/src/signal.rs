@@ -66,7 +66,7 @@ static RAMP: ComponentSpec = ComponentSpec {
     ports: &[Y],
     params: &[
         real("height", Dimension::NONE, Default(1.0), "height of the ramp"),
-        real("duration", Dimension::TIME, Required, "duration of the ramp"),
+        real("duration", Dimension::TIME, Required, "duration of the ramp").positive(),
         real("offset", Dimension::NONE, Default(0.0), "value before the ramp"),
         real("start_time", Dimension::TIME, Default(0.0), "start of the ramp"),
     ],
@@ -124,6 +124,7 @@ static EXPRESSION: ComponentSpec = ComponentSpec {
         dim: Dimension::NONE,
         default: Required,
         doc: "the expression, a string starting with `=`",
+        bounds: Bounds::ANY,
     }],
     vars: &[],
 };
@@ -144,8 +145,8 @@ static TABLE: ComponentSpec = ComponentSpec {
     doc: "Linear interpolation in (`time[i]`, `values[i]`); `y = values[0]` before the first time and the last value after the last.",
     ports: &[Y],
     params: &[
-        ParamSpec { name: "time", kind: ParamKind::Vector, dim: Dimension::TIME, default: Required, doc: "strictly increasing times" },
-        ParamSpec { name: "values", kind: ParamKind::Vector, dim: Dimension::NONE, default: Required, doc: "values at those times" },
+        ParamSpec { name: "time", kind: ParamKind::Vector, dim: Dimension::TIME, default: Required, doc: "strictly increasing times", bounds: Bounds::ANY },
+        ParamSpec { name: "values", kind: ParamKind::Vector, dim: Dimension::NONE, default: Required, doc: "values at those times", bounds: Bounds::ANY },
     ],
     vars: &[],
 };

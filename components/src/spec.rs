@@ -2,6 +2,8 @@
 
 use kirchhoff_symbolic::ExprId;
 
+pub use kirchhoff_netlist::Bounds;
+
 use crate::{Dimension, Scope};
 
 /// Physical domain of a port; decides which variables it carries.
@@ -107,6 +109,34 @@ pub struct ParamSpec {
     pub dim: Dimension,
     pub default: DefaultValue,
     pub doc: &'static str,
+    /// The physical domain of a real parameter (a mass > 0): checked when the
+    /// model loads, on every `--set` and at every sweep point.
+    pub bounds: Bounds,
+}
+
+impl ParamSpec {
+    /// Only values > 0 (masses, areas, volumes, bulk moduli, viscosities...).
+    pub const fn positive(self) -> Self {
+        self.bounded(Bounds {
+            min: Some(0.0),
+            max: None,
+            exclusive_min: true,
+            exclusive_max: false,
+        })
+    }
+    /// Only values >= 0 (damping coefficients, clearances, absolute pressures...).
+    pub const fn non_negative(self) -> Self {
+        self.bounded(Bounds {
+            min: Some(0.0),
+            max: None,
+            exclusive_min: false,
+            exclusive_max: false,
+        })
+    }
+    pub const fn bounded(mut self, bounds: Bounds) -> Self {
+        self.bounds = bounds;
+        self
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -116,6 +146,10 @@ pub struct VarSpec {
     /// Preferred as a state (its derivative appears in the equations).
     pub state: bool,
     pub doc: &'static str,
+    /// Start value (SI) unless an instance's `init` gives one.
+    pub start: Option<f64>,
+    /// Typical magnitude (SI) for error control; `None`: one by dimension.
+    pub nominal: Option<f64>,
 }
 
 /// Everything the library says about one component type.
@@ -165,6 +199,11 @@ pub trait Component: Sync {
     /// parameter values that the declaration cannot express (e.g. a matrix of
     /// the wrong size).
     fn equations(&self, s: &mut Scope) -> Result<(), ComponentError>;
+    /// The definition a component written as equations was made from
+    /// (merged with its base); `None` for a component written in Rust.
+    fn definition(&self) -> Option<&kirchhoff_netlist::Definition> {
+        None
+    }
 }
 
 /// A problem with one component's parameters, found while writing its equations.
@@ -204,6 +243,7 @@ pub const fn real(
         dim,
         default,
         doc,
+        bounds: Bounds::ANY,
     }
 }
 pub const fn state(name: &'static str, dim: Dimension, doc: &'static str) -> VarSpec {
@@ -212,6 +252,8 @@ pub const fn state(name: &'static str, dim: Dimension, doc: &'static str) -> Var
         dim,
         state: true,
         doc,
+        start: None,
+        nominal: None,
     }
 }
 pub const fn var(name: &'static str, dim: Dimension, doc: &'static str) -> VarSpec {
@@ -220,6 +262,8 @@ pub const fn var(name: &'static str, dim: Dimension, doc: &'static str) -> VarSp
         dim,
         state: false,
         doc,
+        start: None,
+        nominal: None,
     }
 }
 pub use DefaultValue::{Number as Default, Optional, Required};

@@ -20,6 +20,11 @@ pub struct Isolated {
     /// The parameters whose numbers the equations were built from
     /// (`Scope::value`), by name: fixed once the component is instantiated.
     pub params_read: Vec<String>,
+    /// The dimension of each variable, `None` where it adopts any (signals).
+    pub var_dims: Vec<Option<crate::Dimension>>,
+    /// The dimension of each parameter, `None` where it adopts any (signal
+    /// blocks' values, untyped lists, discrete variables).
+    pub param_dims: Vec<Option<crate::Dimension>>,
 }
 
 impl Isolated {
@@ -66,6 +71,7 @@ impl Isolated {
         let spec = comp.spec();
         let pool = RefCell::new(Pool::new());
         let mut var_names: Vec<String> = Vec::new();
+        let mut var_dims: Vec<Option<crate::Dimension>> = Vec::new();
         let mut ports = HashMap::new();
         for p in spec.ports {
             if p.optional && !connected(p.name) {
@@ -84,15 +90,20 @@ impl Isolated {
                 ..Default::default()
             };
             match p.domain.variables() {
-                Some((a, _, t, _)) => {
+                Some((a, ad, t, td)) => {
+                    // a mechanical port's generalized coordinate adopts any dimension
+                    let mech = p.domain == Domain::Mechanical;
                     pv.across = var_names.len() as u32;
                     var_names.push(format!("{}.{a}", p.name));
+                    var_dims.push((!mech).then_some(ad));
                     pv.through = Some(var_names.len() as u32);
                     var_names.push(format!("{}.{t}", p.name));
+                    var_dims.push((!mech).then_some(td));
                 }
                 None => {
                     pv.across = var_names.len() as u32;
                     var_names.push(p.name.to_string());
+                    var_dims.push(None);
                 }
             }
             ports.insert(p.name, pv);
@@ -101,6 +112,7 @@ impl Isolated {
         for v in spec.vars {
             vars.insert(v.name, var_names.len() as u32);
             var_names.push(v.name.to_string());
+            var_dims.push(Some(v.dim));
         }
         let mut param_names = Vec::new();
         let mut param_values = Vec::new();
@@ -232,11 +244,11 @@ impl Isolated {
             };
             params.insert(ps.name, value);
         }
-        let extra: RefCell<Vec<String>> = RefCell::new(Vec::new());
+        let extra: RefCell<Vec<(String, crate::Dimension)>> = RefCell::new(Vec::new());
         let first_extra = var_names.len();
-        let mut alloc = |name: &str, _d: crate::Dimension, _s: bool| {
+        let mut alloc = |name: &str, d: crate::Dimension, _s: bool| {
             let mut e = extra.borrow_mut();
-            e.push(name.to_string());
+            e.push((name.to_string(), d));
             (first_extra + e.len() - 1) as u32
         };
         // discrete variables and initial() become parameters of their start values
@@ -266,7 +278,11 @@ impl Isolated {
             param_names.push(n);
             param_values.push(v);
         }
-        var_names.extend(extra.into_inner());
+        for (n, d) in extra.into_inner() {
+            var_names.push(n);
+            var_dims.push(Some(d));
+        }
+        let param_dims = param_dims_of(spec, &param_names);
         let params_read = read
             .iter()
             .map(|&i| param_names[i as usize].clone())
@@ -278,6 +294,8 @@ impl Isolated {
             param_values,
             equations,
             params_read,
+            var_dims,
+            param_dims,
         })
     }
 
@@ -356,6 +374,36 @@ impl Isolated {
             .find(|p| p.name == port)
             .map(|p| p.domain)
     }
+}
+
+/// The dimension of each parameter leaf of an isolated instance, from its
+/// name (`k`, `M[1,2]`, `fluid.density`): a real parameter's declared
+/// dimension; fluid properties theirs; anything that adopts a dimension
+/// (signal blocks' values, lists declared dimensionless, discrete
+/// variables, expressions) `None`.
+fn param_dims_of(spec: &crate::ComponentSpec, names: &[String]) -> Vec<Option<crate::Dimension>> {
+    use crate::Dimension as D;
+    let any_unit = spec.type_name.starts_with("signal.");
+    names
+        .iter()
+        .map(|n| {
+            let base = n.split(['[', '.']).next().unwrap_or(n);
+            let ps = spec.params.iter().find(|p| p.name == base)?;
+            match ps.kind {
+                ParamKind::Fluid => match n.rsplit('.').next() {
+                    Some("density") => Some(D::DENSITY),
+                    Some("bulk_modulus") | Some("p_atm") => Some(D::PRESSURE),
+                    Some("viscosity") => Some(D::VISCOSITY),
+                    _ => None,
+                },
+                ParamKind::Real if !any_unit => Some(ps.dim),
+                ParamKind::Vector | ParamKind::Matrix if !any_unit && ps.dim != D::NONE => {
+                    Some(ps.dim)
+                }
+                _ => None,
+            }
+        })
+        .collect()
 }
 
 fn lookup(values: &[(&str, f64)], name: &str) -> f64 {

@@ -40,7 +40,7 @@ static MASS: ComponentSpec = ComponentSpec {
     doc: "`a.x = x − L/2`, `b.x = x + L/2`, `v = der(x)`, `m·der(v) = a.f + b.f` (Modelica.Mechanics.Translational.Components.Mass).",
     ports: &[port("a", TRANS, "left flange (x − L/2)"), port("b", TRANS, "right flange (x + L/2)")],
     params: &[
-        real("m", Dimension::MASS, Required, "mass"),
+        real("m", Dimension::MASS, Required, "mass").positive(),
         real("L", Dimension::LENGTH, Default(0.0), "length between the flanges"),
     ],
     vars: &[
@@ -72,7 +72,7 @@ static ROD: ComponentSpec = ComponentSpec {
         port("a", TRANS, "left flange"),
         port("b", TRANS, "right flange"),
     ],
-    params: &[real("L", Dimension::LENGTH, Required, "length")],
+    params: &[real("L", Dimension::LENGTH, Required, "length").non_negative()],
     vars: &[],
 };
 impl Component for Rod {
@@ -247,7 +247,7 @@ static POLY_CONTACT: ComponentSpec = ComponentSpec {
     summary: "Contact with a cubic force–compression law and an initial gap.",
     doc: "Compression `δ = gap − s_rel`; `f = −(K0 + K1·δ + K2·δ² + K3·δ³)` when δ > 0, else 0 \
           (a compressed contact pushes the flanges apart). The coefficients are in SI \
-          (N, N/m, N/m², N/m³); their units are not checked beyond that.",
+          (N, N/m, N/m², N/m³), checked like any unit.",
     ports: &[
         port("a", TRANS, "left flange"),
         port("b", TRANS, "right flange"),
@@ -257,13 +257,13 @@ static POLY_CONTACT: ComponentSpec = ComponentSpec {
         real("K1", Dimension::STIFFNESS, Default(0.0), "linear stiffness"),
         real(
             "K2",
-            Dimension::NONE,
+            Dimension([-1, 1, -2, 0]),
             Default(0.0),
             "quadratic coefficient [N/m²] (SI number)",
         ),
         real(
             "K3",
-            Dimension::NONE,
+            Dimension([-2, 1, -2, 0]),
             Default(0.0),
             "cubic coefficient [N/m³] (SI number)",
         ),
@@ -506,7 +506,7 @@ static MASS_STOP_FRICTION: ComponentSpec = ComponentSpec {
           re-initialised at the stop with v = 0, and cannot slide further into it.",
     ports: &[port("a", TRANS, "left flange (x − L/2)"), port("b", TRANS, "right flange (x + L/2)")],
     params: &[
-        real("m", Dimension::MASS, Required, "mass"),
+        real("m", Dimension::MASS, Required, "mass").positive(),
         real("L", Dimension::LENGTH, Default(0.0), "length"),
         real("smax", Dimension::LENGTH, Required, "right stop for the right end"),
         real("smin", Dimension::LENGTH, Required, "left stop for the left end"),
@@ -609,7 +609,7 @@ static SUPPORT_FRICTION: ComponentSpec = ComponentSpec {
         optional_port("support", TRANS, "housing (else grounded)"),
     ],
     params: &[
-        ParamSpec { name: "f_table", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "rows [v (m/s), f (N)], v ≥ 0 increasing" },
+        ParamSpec { name: "f_table", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "rows [v (m/s), f (N)], v ≥ 0 increasing", bounds: Bounds::ANY },
         real("peak", Dimension::NONE, Default(1.0), "break-away factor"),
         real("v_small", Dimension::VELOCITY, Default(1e-3), "speed above which a reversal restarts sliding at once"),
     ],
@@ -680,7 +680,7 @@ static FRICTION: ComponentSpec = ComponentSpec {
         optional_port("fn", SIG_IN, "normal force [N] (else the parameter f_normal)"),
     ],
     params: &[
-        ParamSpec { name: "law", kind: ParamKind::Choice(&["coulomb", "stribeck", "polynomial"]), dim: Dimension::NONE, default: DefaultValue::Text("coulomb"), doc: "friction law" },
+        ParamSpec { name: "law", kind: ParamKind::Choice(&["coulomb", "stribeck", "polynomial"]), dim: Dimension::NONE, default: DefaultValue::Text("coulomb"), doc: "friction law", bounds: Bounds::ANY },
         real("mu", Dimension::NONE, Default(0.5), "Coulomb coefficient (law coulomb)"),
         real("mu_s", Dimension::NONE, Default(0.6), "static coefficient (law stribeck)"),
         real("mu_k", Dimension::NONE, Default(0.4), "kinetic coefficient (law stribeck)"),
@@ -743,10 +743,10 @@ static STIFFNESS_MATRIX: ComponentSpec = ComponentSpec {
           matrix, `pi.Q = −F_i`. Ports p(n+1)… must stay unconnected; p1…pn must be connected.",
     ports: &STIFFNESS_PORTS,
     params: &[
-        ParamSpec { name: "n", kind: ParamKind::Integer, dim: Dimension::NONE, default: Required, doc: "number of coordinates (≤ 24)" },
-        ParamSpec { name: "K", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "n×n stiffness matrix (SI)" },
-        ParamSpec { name: "C", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Optional, doc: "n×n damping matrix (SI), default 0" },
-        ParamSpec { name: "x0", kind: ParamKind::Vector, dim: Dimension::NONE, default: Optional, doc: "unloaded coordinates, default 0" },
+        ParamSpec { name: "n", kind: ParamKind::Integer, dim: Dimension::NONE, default: Required, doc: "number of coordinates (≤ 24)", bounds: Bounds::ANY },
+        ParamSpec { name: "K", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "n×n stiffness matrix (SI)", bounds: Bounds::ANY },
+        ParamSpec { name: "C", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Optional, doc: "n×n damping matrix (SI), default 0", bounds: Bounds::ANY },
+        ParamSpec { name: "x0", kind: ParamKind::Vector, dim: Dimension::NONE, default: Optional, doc: "unloaded coordinates, default 0", bounds: Bounds::ANY },
     ],
     vars: &[],
 };
@@ -935,12 +935,12 @@ static MODAL_DAMPING: ComponentSpec = ComponentSpec {
           be connected.",
     ports: &MODAL_PORTS,
     params: &[
-        ParamSpec { name: "n", kind: ParamKind::Integer, dim: Dimension::NONE, default: Required, doc: "number of coordinates (≤ 96)" },
-        ParamSpec { name: "M", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "n×n mass matrix of the structure (SI: kg, kg·m²), numbers at flattening" },
-        ParamSpec { name: "K", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "n×n stiffness matrix of the linearised structure (SI), numbers at flattening" },
+        ParamSpec { name: "n", kind: ParamKind::Integer, dim: Dimension::NONE, default: Required, doc: "number of coordinates (≤ 96)", bounds: Bounds::ANY },
+        ParamSpec { name: "M", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "n×n mass matrix of the structure (SI: kg, kg·m²), numbers at flattening", bounds: Bounds::ANY },
+        ParamSpec { name: "K", kind: ParamKind::Matrix, dim: Dimension::NONE, default: Required, doc: "n×n stiffness matrix of the linearised structure (SI), numbers at flattening", bounds: Bounds::ANY },
         real("zeta", Dimension::NONE, Required, "damping ratio of every mode not listed in `modes`"),
-        ParamSpec { name: "modes", kind: ParamKind::Vector, dim: Dimension::NONE, default: Optional, doc: "mode numbers (1 = lowest ω) that take their own ratio from `zeta_modes` (numbers at flattening)" },
-        ParamSpec { name: "zeta_modes", kind: ParamKind::Vector, dim: Dimension::NONE, default: Optional, doc: "damping ratios of the modes listed in `modes`, in the same order" },
+        ParamSpec { name: "modes", kind: ParamKind::Vector, dim: Dimension::NONE, default: Optional, doc: "mode numbers (1 = lowest ω) that take their own ratio from `zeta_modes` (numbers at flattening)", bounds: Bounds::ANY },
+        ParamSpec { name: "zeta_modes", kind: ParamKind::Vector, dim: Dimension::NONE, default: Optional, doc: "damping ratios of the modes listed in `modes`, in the same order", bounds: Bounds::ANY },
     ],
     vars: &[],
 };

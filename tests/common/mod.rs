@@ -283,13 +283,13 @@ pub fn files_below(dir: &Path, extension: Option<&str>) -> Vec<PathBuf> {
     out
 }
 
-/// Whether a netlist file is a part (a super-component: it declares `ports`)
-/// rather than a model of its own.
+/// Whether a netlist file is a part (a super-component: it declares `ports`;
+/// or a component definition: it has a `component`) rather than a model of its own.
 pub fn is_part(path: &Path) -> bool {
     let text = std::fs::read_to_string(path).unwrap_or_default();
     matches!(
         serde_json::from_str::<serde_json::Value>(&text),
-        Ok(serde_json::Value::Object(o)) if o.contains_key("ports")
+        Ok(serde_json::Value::Object(o)) if o.contains_key("ports") || o.contains_key("component")
     )
 }
 

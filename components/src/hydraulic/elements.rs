@@ -107,6 +107,7 @@ const FLUID: ParamSpec = ParamSpec {
     dim: Dimension::NONE,
     default: Optional,
     doc: "name of one of the model's fluids (default: the only one)",
+    bounds: Bounds::ANY,
 };
 
 /// The smooth square-root orifice law (see [`Orifice`]).
@@ -217,9 +218,9 @@ static VOLUME: ComponentSpec = ComponentSpec {
           `V·ln(v(p₁)/v(p₂)) + wall_compliance·Δp` with air.",
     ports: &[port("port", HYD, "the node (connect any number of ports)")],
     params: &[
-        real("V", Dimension::VOLUME, Required, "volume"),
+        real("V", Dimension::VOLUME, Required, "volume").positive(),
         FLUID,
-        real("wall_compliance", Dimension::HYD_COMPLIANCE, Default(0.0), "volume change of the walls per pressure [m³/Pa]"),
+        real("wall_compliance", Dimension::HYD_COMPLIANCE, Default(0.0), "volume change of the walls per pressure [m³/Pa]").non_negative(),
     ],
     vars: &[state("p", Dimension::PRESSURE, "gauge pressure")],
 };
@@ -264,7 +265,7 @@ static LAMINAR: ComponentSpec = ComponentSpec {
     doc: "`dp = a.p − b.p = R·q`, `a.q = q`, `b.q = −q`. For a tube in laminar (Hagen–Poiseuille) flow \
           `R = 128·μ·L/(π·D⁴)`.",
     ports: &AB,
-    params: &[real("R", Dimension::HYD_RESISTANCE, Required, "resistance [Pa·s/m³]")],
+    params: &[real("R", Dimension::HYD_RESISTANCE, Required, "resistance [Pa·s/m³]").positive()],
     vars: &[Q, DP],
 };
 impl Component for LaminarResistance {
@@ -292,9 +293,9 @@ static ORIFICE: ComponentSpec = ComponentSpec {
           reference notes (§8, row 3) and keeps the sign of the flow for either direction (AixLib #232).",
     ports: &AB,
     params: &[
-        real("area", Dimension::AREA, Required, "flow area"),
-        real("cd", Dimension::NONE, Default(0.7), "discharge coefficient"),
-        real("dp_transition", Dimension::PRESSURE, Default(1000.0), "pressure drop below which the law turns laminar"),
+        real("area", Dimension::AREA, Required, "flow area").positive(),
+        real("cd", Dimension::NONE, Default(0.7), "discharge coefficient").positive(),
+        real("dp_transition", Dimension::PRESSURE, Default(1000.0), "pressure drop below which the law turns laminar").positive(),
         FLUID,
     ],
     vars: &[Q, DP],
@@ -324,9 +325,9 @@ static INERTANCE: ComponentSpec = ComponentSpec {
           (no capacitance between them) share one flow; the flattening reduces the index.",
     ports: &AB,
     params: &[
-        real("I", Dimension::HYD_INERTANCE, Optional, "inertance [Pa·s²/m³] (else ρ·length/area)"),
-        real("length", Dimension::LENGTH, Optional, "length of the fluid column (with `area`)"),
-        real("area", Dimension::AREA, Optional, "cross-section of the fluid column (with `length`)"),
+        real("I", Dimension::HYD_INERTANCE, Optional, "inertance [Pa·s²/m³] (else ρ·length/area)").positive(),
+        real("length", Dimension::LENGTH, Optional, "length of the fluid column (with `area`)").positive(),
+        real("area", Dimension::AREA, Optional, "cross-section of the fluid column (with `length`)").positive(),
         FLUID,
     ],
     vars: &[state("q", Dimension::FLOW, "flow from a to b"), DP],
@@ -392,7 +393,7 @@ static PISTON: ComponentSpec = ComponentSpec {
         optional_port("housing", TRANS, "cylinder housing (else fixed)"),
     ],
     params: &[
-        real("area", Dimension::AREA, Required, "piston area"),
+        real("area", Dimension::AREA, Required, "piston area").positive(),
         real("direction", Dimension::NONE, Default(1.0), "+1: pressure pushes the rod in +x; −1: in −x"),
     ],
     vars: &[
@@ -439,12 +440,12 @@ static PISTON_CHAMBER: ComponentSpec = ComponentSpec {
         optional_port("housing", TRANS, "cylinder housing (else fixed)"),
     ],
     params: &[
-        real("area", Dimension::AREA, Required, "piston area"),
-        real("V_dead", Dimension::VOLUME, Required, "chamber volume at s_rel = 0"),
+        real("area", Dimension::AREA, Required, "piston area").positive(),
+        real("V_dead", Dimension::VOLUME, Required, "chamber volume at s_rel = 0").positive(),
         FLUID,
         real("direction", Dimension::NONE, Default(1.0), "+1: pressure pushes the piston in +x; −1: in −x"),
-        real("leak_R", Dimension::HYD_RESISTANCE, Optional, "laminar leakage resistance to atmosphere (none when absent)"),
-        real("wall_compliance", Dimension::HYD_COMPLIANCE, Default(0.0), "volume change of the walls per pressure [m³/Pa]"),
+        real("leak_R", Dimension::HYD_RESISTANCE, Optional, "laminar leakage resistance to atmosphere (none when absent)").positive(),
+        real("wall_compliance", Dimension::HYD_COMPLIANCE, Default(0.0), "volume change of the walls per pressure [m³/Pa]").non_negative(),
     ],
     vars: &[
         state("p", Dimension::PRESSURE, "gauge pressure"),
@@ -516,10 +517,10 @@ static DIAPHRAGM_SEAL: ComponentSpec = ComponentSpec {
     params: &[
         real("k", Dimension::STIFFNESS, Required, "seal shear stiffness"),
         real("d", Dimension::DAMPING, Required, "viscous damping between piston and housing"),
-        real("area_eff", Dimension::AREA, Optional, "effective pressure area of the seal face (with the port)"),
+        real("area_eff", Dimension::AREA, Optional, "effective pressure area of the seal face (with the port)").positive(),
         real("preload", Dimension::FORCE, Default(0.0), "grip force at zero deflection"),
         real("slip_force", Dimension::FORCE, Required, "grip force at which the piston slides through the seal"),
-        real("t_relax", Dimension::TIME, Default(1e-5), "time in which a sliding lip relaxes to its slip deflection (and follows the face pressure)"),
+        real("t_relax", Dimension::TIME, Default(1e-5), "time in which a sliding lip relaxes to its slip deflection (and follows the face pressure)").positive(),
     ],
     vars: &[
         var("f", Dimension::FORCE, "force of the element, piston.f = f (f > 0 pulls the piston toward −x)"),
@@ -619,15 +620,15 @@ static GAS_ACCUMULATOR: ComponentSpec = ComponentSpec {
           `dV_liquid/dp = V_gas/(n·(p_gas + p_atm))`. The liquid itself is taken as incompressible.",
     ports: &[port("port", HYD, "inlet")],
     params: &[
-        real("V_total", Dimension::VOLUME, Required, "shell volume (gas volume at precharge)"),
+        real("V_total", Dimension::VOLUME, Required, "shell volume (gas volume at precharge)").positive(),
         real("p_precharge", Dimension::PRESSURE, Required, "gas precharge, gauge"),
-        real("n", Dimension::NONE, Default(1.4), "polytropic exponent (1 isothermal, 1.4 adiabatic)"),
+        real("n", Dimension::NONE, Default(1.4), "polytropic exponent (1 isothermal, 1.4 adiabatic)").positive(),
         FLUID,
-        real("orifice_area", Dimension::AREA, Optional, "inlet orifice area (square-root inlet law)"),
-        real("cd", Dimension::NONE, Default(0.7), "inlet orifice discharge coefficient"),
-        real("dp_transition", Dimension::PRESSURE, Default(1000.0), "inlet orifice laminar transition"),
-        real("R_inlet", Dimension::HYD_RESISTANCE, Optional, "linear inlet resistance (in series after the orifice, if any)"),
-        real("V_gas_min", Dimension::VOLUME, Optional, "gas volume when the bladder is full (end stop); default V_total/10"),
+        real("orifice_area", Dimension::AREA, Optional, "inlet orifice area (square-root inlet law)").positive(),
+        real("cd", Dimension::NONE, Default(0.7), "inlet orifice discharge coefficient").positive(),
+        real("dp_transition", Dimension::PRESSURE, Default(1000.0), "inlet orifice laminar transition").positive(),
+        real("R_inlet", Dimension::HYD_RESISTANCE, Optional, "linear inlet resistance (in series after the orifice, if any)").positive(),
+        real("V_gas_min", Dimension::VOLUME, Optional, "gas volume when the bladder is full (end stop); default V_total/10").positive(),
         real(
             "stop_stiffness",
             Dimension([-4, 1, -2, 0]),

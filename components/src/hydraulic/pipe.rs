@@ -143,6 +143,7 @@ const fn choice(
         dim: Dimension::NONE,
         default: DefaultValue::Text(default),
         doc,
+        bounds: Bounds::ANY,
     }
 }
 
@@ -189,20 +190,20 @@ static PIPE: ComponentSpec = ComponentSpec {
           tests and when to use which model: docs/theory/lines.md.",
     ports: &[port("a", HYD, "end a"), port("b", HYD, "end b")],
     params: &[
-        real("length", Dimension::LENGTH, Required, "length L"),
-        real("diameter", Dimension::LENGTH, Required, "inner diameter D"),
-        ParamSpec { name: "fluid", kind: ParamKind::Fluid, dim: Dimension::NONE, default: Optional, doc: "name of one of the model's fluids (default: the only one)" },
+        real("length", Dimension::LENGTH, Required, "length L").positive(),
+        real("diameter", Dimension::LENGTH, Required, "inner diameter D").positive(),
+        ParamSpec { name: "fluid", kind: ParamKind::Fluid, dim: Dimension::NONE, default: Optional, doc: "name of one of the model's fluids (default: the only one)", bounds: Bounds::ANY },
         choice("model", MODELS, "distributed", "line model"),
-        ParamSpec { name: "segments", kind: ParamKind::Integer, dim: Dimension::NONE, default: Default(10.0), doc: "cells (`distributed`, ≥ 1) or modes (`modal`, ≥ 0)" },
+        ParamSpec { name: "segments", kind: ParamKind::Integer, dim: Dimension::NONE, default: Default(10.0), doc: "cells (`distributed`, ≥ 1) or modes (`modal`, ≥ 0)", bounds: Bounds::ANY },
         choice("ends", ENDS, "ir-ir", "end elements a-b of the ladder models (rcr, ircir, distributed): ir = resistive–inertive (flow state), c = capacitive (pressure state)"),
         choice("friction", FRICTIONS, "laminar", "wall friction"),
         choice("fdf_kernel", KERNELS, "schohl", "exponential-sum approximation of Zielke's weighting function (friction fdf)"),
         real("Re_laminar", Dimension::NONE, Default(2000.0), "end of the laminar range (friction turbulent)"),
         real("Re_turbulent", Dimension::NONE, Default(4000.0), "start of the Blasius range (friction turbulent)"),
         choice("wall", WALLS, "rigid", "wall compliance"),
-        real("E", Dimension::PRESSURE, Default(2.1e11), "Young's modulus of the wall (wall elastic; default steel)"),
-        real("thickness", Dimension::LENGTH, Optional, "wall thickness e (wall elastic)"),
-        real("expansion", Dimension::HYD_EXPANSION, Optional, "volumetric expansion of a hose per length and pressure dV/(dp·L) (wall hose)"),
+        real("E", Dimension::PRESSURE, Default(2.1e11), "Young's modulus of the wall (wall elastic; default steel)").positive(),
+        real("thickness", Dimension::LENGTH, Optional, "wall thickness e (wall elastic)").positive(),
+        real("expansion", Dimension::HYD_EXPANSION, Optional, "volumetric expansion of a hose per length and pressure dV/(dp·L) (wall hose)").non_negative(),
     ],
     vars: &[
         var("p_a", Dimension::PRESSURE, "pressure at end a"),

@@ -59,7 +59,7 @@ pub fn params_with(
 ) -> Result<Vec<f64>, kirchhoff_flatten::FlattenError> {
     let mut table = dae.params.clone();
     for (n, v) in names.iter().zip(values) {
-        table.set(n, *v)?;
+        table.set_from(n, *v, &format!("--param {n} = {v}"))?;
     }
     let mut p = table.evaluate()?;
     // discrete values keep their current state

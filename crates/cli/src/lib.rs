@@ -10,6 +10,7 @@
 #![allow(clippy::result_large_err)]
 
 pub mod fuzz_entry;
+mod library;
 pub mod linear;
 mod plot;
 pub mod post;
@@ -195,6 +196,10 @@ pub enum Command {
         /// Write the markdown reference pages into this folder.
         #[arg(long, value_name = "DIR")]
         markdown: Option<PathBuf>,
+        /// Also list the component definitions of this file: a definition
+        /// file, or a netlist (its `library`, `definitions` and definition types).
+        #[arg(long = "with", value_name = "FILE")]
+        with: Vec<PathBuf>,
     },
     /// Spectrum of result columns: FFT, STFT spectrogram or Morlet wavelet scalogram.
     Spectrum(post::SpectrumArgs),
@@ -247,6 +252,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     "index": 1, "components": i.components, "events": i.events,
                     "aliases_eliminated": i.aliases_eliminated, "raw_equations": i.raw_equations,
                     "jacobian_nonzeros": i.jacobian_nonzeros,
+                    "user_components": user_components(&m),
                 });
                 println!("{report}");
             } else {
@@ -267,7 +273,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             type_name,
             json,
             markdown,
-        } => library(type_name, json, markdown),
+            with,
+        } => library::command(type_name, json, markdown, &with),
         Command::Sweep(args) => linear::sweep_command(args),
         Command::Spectrum(args) => post::spectrum_command(args),
         Command::Metrics(args) => post::metrics_command(args),
@@ -290,6 +297,21 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             json,
         } => linear::modes_command(&model, at, at_time, from_time, &set, max_freq, json),
     }
+}
+
+/// The instances of the model's own component definitions, for `check --json`:
+/// instance, type and the definition's location.
+fn user_components(m: &Model) -> Vec<serde_json::Value> {
+    m.components
+        .values()
+        .filter_map(|c| {
+            let d = m.definitions.get(&c.type_name.value)?;
+            Some(serde_json::json!({
+                "name": c.name, "type": d.type_name, "definition": d.path,
+                "equations": d.equations.len(),
+            }))
+        })
+        .collect()
 }
 
 /// The text of `kirchhoff equations`.
@@ -316,68 +338,4 @@ pub fn equations_text(dae: &Dae, raw_only: bool) -> String {
         }
     }
     s
-}
-
-fn library(
-    type_name: Option<String>,
-    json: bool,
-    markdown: Option<PathBuf>,
-) -> Result<(), CliError> {
-    use kirchhoff_components::{docs, lookup, registry};
-    if let Some(dir) = markdown {
-        std::fs::create_dir_all(&dir).map_err(|e| CliError::Io {
-            path: dir.display().to_string(),
-            message: e.to_string(),
-        })?;
-        let write = |name: String, text: String| {
-            let p = dir.join(name);
-            std::fs::write(&p, text).map_err(|e| CliError::Io {
-                path: p.display().to_string(),
-                message: e.to_string(),
-            })
-        };
-        write("README.md".into(), docs::index())?;
-        for c in registry() {
-            write(format!("{}.md", c.spec().type_name), docs::page(*c))?;
-        }
-        return Ok(());
-    }
-    match type_name {
-        Some(t) => {
-            let c = lookup(&t).ok_or_else(|| CliError::Flag {
-                flag: "TYPE".into(),
-                message: format!("no component type `{t}` (see `kirchhoff library`)"),
-            })?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&spec_json(c)).unwrap_or_default()
-                );
-            } else {
-                print!("{}", docs::page(c));
-            }
-        }
-        None => {
-            if json {
-                let all: Vec<_> = registry().iter().map(|c| spec_json(*c)).collect();
-                println!("{}", serde_json::to_string_pretty(&all).unwrap_or_default());
-            } else {
-                for c in registry() {
-                    println!("{:34} {}", c.spec().type_name, c.spec().summary);
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-fn spec_json(c: &dyn kirchhoff_components::Component) -> serde_json::Value {
-    let s = c.spec();
-    serde_json::json!({
-        "type": s.type_name,
-        "summary": s.summary,
-        "ports": s.ports.iter().map(|p| serde_json::json!({"name": p.name, "domain": p.domain.name(), "optional": p.optional})).collect::<Vec<_>>(),
-        "params": s.params.iter().map(|p| serde_json::json!({"name": p.name, "unit": p.dim.to_string(), "default": format!("{:?}", p.default), "doc": p.doc})).collect::<Vec<_>>(),
-        "variables": s.vars.iter().map(|v| serde_json::json!({"name": v.name, "unit": v.dim.to_string(), "state": v.state})).collect::<Vec<_>>(),
-    })
 }

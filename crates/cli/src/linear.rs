@@ -350,6 +350,17 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
         dae.params.check_overridable(&format!("--param {n}"), n)?;
     }
     let names: Vec<String> = ranges.iter().map(|r| r.0.clone()).collect();
+    // a range reaching outside a parameter's physical domain (a mass ≤ 0) is refused
+    // before the sweep: the domains are intervals, so the ends of the ranges tell
+    for v in &ranges {
+        for x in [v.1.first(), v.1.last()].into_iter().flatten() {
+            let fixed: Vec<f64> = ranges.iter().map(|r| r.1[0]).collect();
+            let mut at = fixed;
+            let k = names.iter().position(|n| *n == v.0).unwrap_or(0);
+            at[k] = *x;
+            kirchhoff_analysis::params_with(&dae, &names, &at)?;
+        }
+    }
     // check the destination before the (long) computation, so that an
     // interrupted sweep can always write what it finished
     if let Some(o) = &args.out {

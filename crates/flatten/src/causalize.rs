@@ -213,6 +213,7 @@ pub fn causalize(inst: &mut Instantiated, red: &Reduced) -> Result<Causal, Flatt
                         kind: crate::instantiate::VarKind::Internal,
                         state_hint: false,
                         start: None,
+                        nominal: None,
                     });
                     let id = (inst.vars.len() - 1) as u32;
                     let leaf = inst.pool.var(id);

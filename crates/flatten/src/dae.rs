@@ -144,7 +144,7 @@ impl Dae {
                 dim: v.dim,
                 differential: true,
                 start: 0.0,
-                nominal: nominal_of(v.dim),
+                nominal: v.nominal.unwrap_or_else(|| nominal_of(v.dim)),
             });
         }
         let n_diff = states.len();
@@ -156,7 +156,7 @@ impl Dae {
                 dim: v.dim,
                 differential: false,
                 start: 0.0,
-                nominal: nominal_of(v.dim),
+                nominal: v.nominal.unwrap_or_else(|| nominal_of(v.dim)),
             });
         }
 
@@ -408,15 +408,25 @@ impl Dae {
                     "it is computed from other variables at every instant; give start values to states (see `kirchhoff check`)".into(),
                 ));
             }
-            match ys.as_slice() {
-                [k] if (*k as usize) < self.n_diff => {
+            // the solver-vector index of the one variable it is made of, if a differential state
+            // (a variable id is not a state index: compare through `state_of_var`)
+            let state = match ys.as_slice() {
+                [k] => self
+                    .state_of_var
+                    .get(k)
+                    .map(|&i| i as usize)
+                    .filter(|&i| i < self.n_diff),
+                _ => None,
+            };
+            match (ys.as_slice(), state) {
+                ([k], Some(i)) => {
                     // value = c·y_k + r, linear with a parameter-only coefficient
                     let Some((c, r)) = self.pool.linear_in(e, Leaf::Var(*k)) else {
                         return Err(reason("it depends nonlinearly on a state".into()));
                     };
                     let (cv, rv) = (self.eval_static(c), self.eval_static(r));
                     let x = (value - rv) / cv;
-                    let k = *k as usize;
+                    let k = i;
                     if let Some((prev, ppath)) = &given[k] {
                         if (prev - x).abs() > 1e-9 * (1.0 + prev.abs()) {
                             return Err(reason(format!(
@@ -428,13 +438,18 @@ impl Dae {
                     }
                     given[k] = Some((x, path.clone()));
                 }
-                [] => {
+                ([], _) => {
                     let fixed = self.eval_static(e);
                     if (fixed - value).abs() > 1e-9 * (1.0 + fixed.abs()) {
                         return Err(reason(format!(
                             "it is fixed by the model to {fixed} at the start"
                         )));
                     }
+                }
+                ([_], None) => {
+                    return Err(reason(
+                        "it is tied to an algebraic unknown, not to a state".into(),
+                    ))
                 }
                 _ => return Err(reason("it is a combination of several states".into())),
             }
@@ -688,6 +703,17 @@ impl Dae {
             name: &name,
         };
         pr.print(self.relations[k])
+    }
+
+    /// The raw (instantiated) equations, `(origin, residual)`, in the order
+    /// [`Dae::printed_raw`] prints them.
+    pub fn raw_equations(&self) -> &[(String, ExprId)] {
+        &self.raw_equations
+    }
+
+    /// The name of every instantiated variable, by variable id.
+    pub fn raw_var_names(&self) -> &[String] {
+        &self.raw_var_names
     }
 
     /// The raw (instantiated) equations as the components and connections

@@ -9,6 +9,20 @@ pub enum FlattenError {
     #[error(transparent)]
     Netlist(#[from] NetlistError),
 
+    #[error(transparent)]
+    Definition(#[from] kirchhoff_components::DefinitionError),
+
+    #[error("{path}: `{type_name}` is a partial model, a base for `extends` in a component definition; it cannot be used as a component")]
+    PartialType { path: String, type_name: String },
+
+    #[error("{path}: {name} = {value} is outside its physical domain: it must be {bounds}")]
+    OutOfDomain {
+        path: String,
+        name: String,
+        value: f64,
+        bounds: String,
+    },
+
     #[error("{path}: unknown component type `{type_name}`{suggestion}")]
     UnknownType {
         path: String,
@@ -185,6 +199,8 @@ impl FlattenError {
         use FlattenError::*;
         match self {
             UnknownType { path, .. }
+            | PartialType { path, .. }
+            | OutOfDomain { path, .. }
             | UnknownParam { path, .. }
             | MissingParam { path, .. }
             | ParamValue { path, .. }
@@ -203,6 +219,7 @@ impl FlattenError {
             | Contradiction { path, .. } => Some(path.clone()),
             StructuralOverride { flag, .. } => Some(flag.clone()),
             Netlist(e) => Some(e.path()),
+            Definition(e) => Some(e.path().to_string()),
             ParamEval { .. } => None,
         }
     }

@@ -6,12 +6,12 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 
 use kirchhoff_components::{
-    lookup, registry, Causality, Component, ComponentSpec, DefaultValue, Dimension, Domain,
-    ParamKind, ParamValue, PortVars, Scope,
+    Causality, Component, ComponentSpec, DefaultValue, Dimension, Domain, Library, ParamKind,
+    ParamValue, PortVars, Scope,
 };
-use kirchhoff_netlist::expr::{BinOp as NBin, DimOrAny, Expr, Func};
+use kirchhoff_netlist::expr::DimOrAny;
 use kirchhoff_netlist::{check_dim, Located, Model, Value};
-use kirchhoff_symbolic::{BinOp, ExprId, Pool, RelOp, UnOp};
+use kirchhoff_symbolic::{ExprId, Pool};
 
 use crate::params::{ParamSource, ParamTable};
 use crate::FlattenError;
@@ -37,6 +37,9 @@ pub struct VarInfo {
     pub state_hint: bool,
     /// Start value from `init`, with its JSON location.
     pub start: Option<(f64, String)>,
+    /// Typical magnitude declared by the component (a definition's `nominal`);
+    /// otherwise one by dimension.
+    pub nominal: Option<f64>,
 }
 
 /// Where an equation came from.
@@ -129,68 +132,7 @@ fn list(names: impl Iterator<Item = String>) -> String {
     }
 }
 
-/// Convert a netlist expression to a symbolic one; `resolve` maps names.
-pub fn to_symbolic(
-    pool: &mut Pool,
-    e: &Expr,
-    resolve: &dyn Fn(&str) -> Option<ExprId>,
-) -> Result<ExprId, String> {
-    Ok(match e {
-        Expr::Num(v) => pool.num(*v),
-        Expr::Ident(n) => resolve(n).ok_or_else(|| n.clone())?,
-        Expr::Neg(a) => {
-            let a = to_symbolic(pool, a, resolve)?;
-            pool.neg(a)
-        }
-        Expr::Not(a) => {
-            let a = to_symbolic(pool, a, resolve)?;
-            pool.un(UnOp::Not, a)
-        }
-        Expr::Bin(op, a, b) => {
-            let a = to_symbolic(pool, a, resolve)?;
-            let b = to_symbolic(pool, b, resolve)?;
-            match op {
-                NBin::Add => pool.add(a, b),
-                NBin::Sub => pool.sub(a, b),
-                NBin::Mul => pool.mul(a, b),
-                NBin::Div => pool.div(a, b),
-                NBin::Pow => pool.pow(a, b),
-                NBin::And => pool.bin(BinOp::And, a, b),
-                NBin::Or => pool.bin(BinOp::Or, a, b),
-                NBin::Lt => pool.rel(RelOp::Lt, a, b),
-                NBin::Le => pool.rel(RelOp::Le, a, b),
-                NBin::Gt => pool.rel(RelOp::Gt, a, b),
-                NBin::Ge => pool.rel(RelOp::Ge, a, b),
-                NBin::Eq => pool.rel(RelOp::Eq, a, b),
-                NBin::Ne => pool.rel(RelOp::Ne, a, b),
-            }
-        }
-        Expr::Call(f, args) => {
-            let mut a = Vec::with_capacity(args.len());
-            for x in args {
-                a.push(to_symbolic(pool, x, resolve)?);
-            }
-            match f {
-                Func::Sin => pool.un(UnOp::Sin, a[0]),
-                Func::Cos => pool.un(UnOp::Cos, a[0]),
-                Func::Tan => pool.un(UnOp::Tan, a[0]),
-                Func::Asin => pool.un(UnOp::Asin, a[0]),
-                Func::Acos => pool.un(UnOp::Acos, a[0]),
-                Func::Atan => pool.un(UnOp::Atan, a[0]),
-                Func::Exp => pool.un(UnOp::Exp, a[0]),
-                Func::Log => pool.un(UnOp::Log, a[0]),
-                Func::Log10 => pool.un(UnOp::Log10, a[0]),
-                Func::Sqrt => pool.un(UnOp::Sqrt, a[0]),
-                Func::Abs => pool.un(UnOp::Abs, a[0]),
-                Func::Sign => pool.un(UnOp::Sign, a[0]),
-                Func::Atan2 => pool.bin(BinOp::Atan2, a[0], a[1]),
-                Func::Min => pool.bin(BinOp::Min, a[0], a[1]),
-                Func::Max => pool.bin(BinOp::Max, a[0], a[1]),
-                Func::If => pool.if_else(a[0], a[1], a[2]),
-            }
-        }
-    })
-}
+pub use kirchhoff_components::to_symbolic;
 
 struct Ctx<'m> {
     model: &'m Model,
@@ -227,16 +169,25 @@ pub fn instantiate(model: &Model) -> Result<Instantiated, FlattenError> {
         .add_discrete("initial()".into(), 0.0, "initial()".into());
 
     // component types first, so connections can be checked against the declarations
+    let library = Library::with_definitions(&model.definitions)?;
     let mut comps: Vec<&'static dyn Component> = Vec::new();
     for (name, inst) in &model.components {
-        let c = lookup(&inst.type_name.value).ok_or_else(|| FlattenError::UnknownType {
-            path: inst.type_name.path.clone(),
-            type_name: inst.type_name.value.clone(),
-            suggestion: suggest(
-                &inst.type_name.value,
-                registry().iter().map(|c| c.spec().type_name),
-            ),
-        })?;
+        if library.is_partial(&inst.type_name.value) {
+            return Err(FlattenError::PartialType {
+                path: inst.type_name.path.clone(),
+                type_name: inst.type_name.value.clone(),
+            });
+        }
+        let c = library
+            .lookup(&inst.type_name.value)
+            .ok_or_else(|| FlattenError::UnknownType {
+                path: inst.type_name.path.clone(),
+                type_name: inst.type_name.value.clone(),
+                suggestion: suggest(
+                    &inst.type_name.value,
+                    library.components().iter().map(|c| c.spec().type_name),
+                ),
+            })?;
         cx.components.push(ComponentInfo {
             name: name.clone(),
             type_name: c.spec().type_name,
@@ -532,7 +483,12 @@ impl Ctx<'_> {
                 Some(ps.dim)
             };
             let value = match (ps.kind, given) {
-                (ParamKind::Real, Some(v)) => ParamValue::Real(self.real_param(full, v, dim)?),
+                (ParamKind::Real, Some(v)) => {
+                    let leaf = self.real_param(full, v, dim)?;
+                    let id = self.params.len() - 1;
+                    self.params.bounds[id] = ps.bounds;
+                    ParamValue::Real(leaf)
+                }
                 (ParamKind::Real, None) => match ps.default {
                     DefaultValue::Number(d) => {
                         let id = self.params.add(
@@ -540,6 +496,7 @@ impl Ctx<'_> {
                             ParamSource::Value(d),
                             format!("{}.params.{} (default)", inst.path, ps.name),
                         );
+                        self.params.bounds[id as usize] = ps.bounds;
                         ParamValue::Real(self.pool.param(id))
                     }
                     DefaultValue::Required => {
@@ -596,13 +553,13 @@ impl Ctx<'_> {
                         self.pool = pool;
                         match r {
                             Ok(id) => ParamValue::Real(id),
-                            Err(unknown) => {
+                            Err(why) => {
                                 return Err(FlattenError::ParamValue {
                                     path: v.path.clone(),
                                     expected:
                                         "an expression of `t` and model or component parameters"
                                             .into(),
-                                    found: format!("the unknown name `{unknown}`"),
+                                    found: format!("the {why}"),
                                 })
                             }
                         }
@@ -801,6 +758,14 @@ impl Ctx<'_> {
                 VarKind::Internal,
                 v.state,
             );
+            self.vars[id as usize].nominal = v.nominal;
+            if let Some(x) = v.start {
+                let at = format!(
+                    "{} (start of `{}` in {})",
+                    inst.path, v.name, spec.type_name
+                );
+                self.vars[id as usize].start = Some((x, at));
+            }
             internal.insert(v.name, id);
         }
 
@@ -902,6 +867,19 @@ impl Ctx<'_> {
             &fl.value.viscosity,
             Some(Dimension::VISCOSITY),
         )?;
+        // density, bulk modulus and viscosity of a liquid are positive
+        let positive = kirchhoff_netlist::Bounds {
+            min: Some(0.0),
+            exclusive_min: true,
+            ..kirchhoff_netlist::Bounds::ANY
+        };
+        for id in [density, bulk_modulus, viscosity] {
+            if let kirchhoff_symbolic::Node::Leaf(kirchhoff_symbolic::Leaf::Param(i)) =
+                self.pool.node(id)
+            {
+                self.params.bounds[i as usize] = positive;
+            }
+        }
         let mut extra = Vec::new();
         for (k, v) in &fl.value.extra {
             extra.push((k.clone(), self.real_param(format!("{base}.{k}"), v, None)?));
@@ -925,7 +903,13 @@ impl Ctx<'_> {
             return Ok(self.pool.param(i));
         }
         match self.model.p_atm.clone() {
-            Some(v) => self.real_param("p_atm".into(), &v, Some(Dimension::PRESSURE)),
+            Some(v) => {
+                let leaf = self.real_param("p_atm".into(), &v, Some(Dimension::PRESSURE))?;
+                // an absolute pressure
+                let id = self.params.len() - 1;
+                self.params.bounds[id].min = Some(0.0);
+                Ok(leaf)
+            }
             None => {
                 let id = self.params.add(
                     "p_atm".into(),
@@ -952,6 +936,7 @@ impl Ctx<'_> {
             kind,
             state_hint,
             start: None,
+            nominal: None,
         });
         (self.vars.len() - 1) as u32
     }

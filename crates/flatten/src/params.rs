@@ -36,6 +36,10 @@ pub struct ParamTable {
     /// parameter expression: its value is fixed when the model is flattened,
     /// and an override of it is refused ([`FlattenError::StructuralOverride`]).
     pub structural: Vec<bool>,
+    /// The physical domain of each parameter (a mass > 0), from its
+    /// component's declaration; checked by [`ParamTable::evaluate`], so at
+    /// load, on every `--set` and at every sweep point.
+    pub bounds: Vec<kirchhoff_netlist::Bounds>,
 }
 
 impl ParamTable {
@@ -48,6 +52,7 @@ impl ParamTable {
         self.discrete.push(false);
         self.dims.push(None);
         self.structural.push(false);
+        self.bounds.push(kirchhoff_netlist::Bounds::ANY);
         id
     }
 
@@ -98,10 +103,17 @@ impl ParamTable {
     /// parameter is refused, its new value would reach only the equations
     /// that keep it symbolic.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), FlattenError> {
+        self.set_from(name, value, &format!("--set {name}"))
+    }
+
+    /// [`ParamTable::set`], with `flag` naming where the value was given
+    /// (`--set m`, `--param m`): messages about the value then name it.
+    pub fn set_from(&mut self, name: &str, value: f64, flag: &str) -> Result<(), FlattenError> {
         match self.by_name.get(name) {
             Some(&i) => {
-                self.check_overridable(&format!("--set {name}"), name)?;
+                self.check_overridable(flag, name)?;
                 self.sources[i as usize] = ParamSource::Value(value);
+                self.paths[i as usize] = flag.to_string();
                 Ok(())
             }
             None => Err(FlattenError::UnknownOverride {
@@ -135,7 +147,39 @@ impl ParamTable {
                 ),
             });
         }
+        for (i, b) in self.bounds.iter().enumerate() {
+            if !b.contains(values[i]) {
+                return Err(self.out_of_domain(i, values[i]));
+            }
+        }
         Ok(values)
+    }
+
+    /// A parameter's value outside its domain: where it was written and,
+    /// for an expression, what it was computed from.
+    fn out_of_domain(&self, i: usize, value: f64) -> FlattenError {
+        let from = match &self.sources[i] {
+            ParamSource::Expr(e) => {
+                let given: Vec<String> = e
+                    .idents()
+                    .iter()
+                    .filter_map(|n| self.by_name.get(n).map(|&j| (n, j as usize)))
+                    .map(|(n, j)| format!("{n} from {}", self.paths[j]))
+                    .collect();
+                if given.is_empty() {
+                    format!(" (`={e}`)")
+                } else {
+                    format!(" (`={e}`; {})", given.join(", "))
+                }
+            }
+            _ => String::new(),
+        };
+        FlattenError::OutOfDomain {
+            path: format!("{}{from}", self.paths[i]),
+            name: self.names[i].clone(),
+            value,
+            bounds: self.bounds[i].to_string(),
+        }
     }
 
     /// The value of parameter `i` if it evaluates to a finite number, `memo`

@@ -238,6 +238,34 @@ pub enum NetlistError {
     #[error("{path}: `{name}` has no value in the netlist (component defaults are known only to the component library), so it cannot be evaluated here")]
     UnresolvedReference { path: String, name: String },
 
+    #[error("{path}: unknown port domain `{found}` (known: {})", ticks(.allowed))]
+    UnknownDomain {
+        path: String,
+        found: String,
+        allowed: Vec<String>,
+    },
+
+    #[error("{path}: invalid equation `{text}`: {source}")]
+    EquationSyntax {
+        path: String,
+        text: String,
+        source: ExprError,
+    },
+
+    #[error("{path}: {value} is outside the parameter's physical domain (it must be {bounds})")]
+    OutOfDomain {
+        path: String,
+        value: f64,
+        bounds: String,
+    },
+
+    #[error("{path}: component type `{type_name}` is also defined, differently, at {other}")]
+    DefinitionClash {
+        path: String,
+        type_name: String,
+        other: String,
+    },
+
     #[error("{path}: evaluates to {value}")]
     NonFinite { path: String, value: f64 },
 
@@ -273,6 +301,10 @@ impl NetlistError {
             | ExprSyntax { path, .. }
             | UnknownName { path, .. }
             | TimeNotAllowed { path }
+            | UnknownDomain { path, .. }
+            | EquationSyntax { path, .. }
+            | OutOfDomain { path, .. }
+            | DefinitionClash { path, .. }
             | ParameterCycle { path, .. }
             | NonScalarParameter { path, .. }
             | MissingFile { path, .. }

@@ -115,10 +115,16 @@ pub enum Func {
     Max,
     /// `if(cond, a, b)`: `a` where `cond` is non-zero, else `b`.
     If,
+    Tanh,
+    /// `der(e)`: the time derivative, in component equations only (not in
+    /// parameter expressions, which are constants of a run).
+    Der,
 }
 
 impl Func {
-    pub const ALL: [Func; 16] = [
+    /// The functions of parameter expressions: the symbolic core's unary and
+    /// binary operations, one for one (`der` is for equations only).
+    pub const ALL: [Func; 17] = [
         Func::Sin,
         Func::Cos,
         Func::Tan,
@@ -135,6 +141,7 @@ impl Func {
         Func::Min,
         Func::Max,
         Func::If,
+        Func::Tanh,
     ];
 
     pub fn name(self) -> &'static str {
@@ -155,11 +162,16 @@ impl Func {
             Self::Min => "min",
             Self::Max => "max",
             Self::If => "if",
+            Self::Tanh => "tanh",
+            Self::Der => "der",
         }
     }
 
     pub fn from_name(name: &str) -> Option<Func> {
-        Self::ALL.into_iter().find(|f| f.name() == name)
+        Self::ALL
+            .into_iter()
+            .chain([Func::Der])
+            .find(|f| f.name() == name)
     }
 
     /// Allowed number of arguments: (min, max). `min` and `max` take two or more.
@@ -197,6 +209,10 @@ pub enum EvalError {
     UnknownName(String),
     #[error("`{func}` called with {got} arguments")]
     Arity { func: &'static str, got: usize },
+    #[error(
+        "`der()` is a time derivative: it belongs in component equations, not in a parameter value"
+    )]
+    Derivative,
 }
 
 /// A dimension, or "any": a plain SI number that adopts whatever dimension
@@ -739,6 +755,9 @@ impl Expr {
                         got: args.len(),
                     });
                 }
+                if *f == Func::Der {
+                    return Err(EvalError::Derivative);
+                }
                 if *f == Func::If {
                     let c = args[0].eval(lookup)?;
                     return if truth(c) {
@@ -776,7 +795,8 @@ impl Expr {
                     }
                     Func::Min => v.iter().copied().fold(f64::INFINITY, f64::min),
                     Func::Max => v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                    Func::If => f64::NAN, // handled above
+                    Func::Tanh => x.tanh(),
+                    Func::If | Func::Der => f64::NAN, // handled above
                 }
             }
         })
@@ -917,7 +937,8 @@ impl Expr {
                     | Func::Atan
                     | Func::Exp
                     | Func::Log
-                    | Func::Log10 => {
+                    | Func::Log10
+                    | Func::Tanh => {
                         dimensionless(&format!("the argument of `{}`", f.name()), ds[0])?;
                         logic(&ds)
                     }
@@ -939,6 +960,11 @@ impl Expr {
                         }
                         acc
                     }
+                    Func::Der => match ds[0] {
+                        D::Dim(d) => D::Dim(d.checked_div(Dimension::TIME).ok_or(DimError::Range)?),
+                        // a literal's derivative is zero, which fits anything
+                        other => other,
+                    },
                     Func::If => {
                         let a = ds.get(1).copied().unwrap_or(D::Lit);
                         let b = ds.get(2).copied().unwrap_or(D::Lit);

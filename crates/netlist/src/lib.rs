@@ -19,6 +19,7 @@
 //! expressions), [`raw`] (the JSON as written; serde and JSON Schema),
 //! [`model`] (the resolved model), [`load`] (file loading and resolution).
 
+pub mod definition;
 pub mod error;
 pub mod expr;
 pub mod load;
@@ -26,6 +27,10 @@ pub mod model;
 pub mod raw;
 pub mod units;
 
+pub use definition::{
+    definition_schema, parse_definition, parse_equation, Bounds, DefEquation, Definition, ParamDef,
+    PortDef, PortDomain, VarDef,
+};
 pub use error::NetlistError;
 pub use expr::{parse_expr, BinOp, DimError, DimOrAny, EvalError, Expr, ExprError, Func};
 pub use load::{is_netlist_type, load_file, load_str};
@@ -51,7 +56,7 @@ pub fn json_schema() -> String {
     s
 }
 
-fn strip_null(v: &mut serde_json::Value) {
+pub(crate) fn strip_null(v: &mut serde_json::Value) {
     use serde_json::Value as J;
     let J::Object(obj) = v else {
         if let J::Array(items) = v {

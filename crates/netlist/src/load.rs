@@ -8,6 +8,7 @@ use std::rc::Rc;
 
 use indexmap::IndexMap;
 
+use crate::definition::{Definition, RawDefinition};
 use crate::error::NetlistError;
 use crate::expr::{is_identifier, is_reserved_name, parse_expr, DimOrAny};
 use crate::model::{
@@ -142,6 +143,10 @@ struct Doc {
     solver: Option<(String, String)>,
     ports: Option<IndexMap<String, (String, String)>>,
     p_atm: Option<(RawValue, String)>,
+    /// `library` files: (relative path, JSON path of the entry, directory it resolves against).
+    library: Vec<(String, String, PathBuf)>,
+    /// Inline `definitions`: (raw, JSON path, directory its `extends` resolves against).
+    definitions: IndexMap<String, (RawDefinition, String, PathBuf)>,
 }
 
 impl Doc {
@@ -163,6 +168,8 @@ impl Doc {
             solver: None,
             ports: None,
             p_atm: None,
+            library: Vec::new(),
+            definitions: IndexMap::new(),
         }
     }
 }
@@ -180,6 +187,8 @@ struct Loader {
     stack: Vec<(PathBuf, PathBuf)>,
     /// Super-component models already built, by file identity.
     cache: HashMap<PathBuf, Rc<Model>>,
+    /// Definition files already read (with their `extends` files), by file identity.
+    def_cache: HashMap<PathBuf, Rc<Vec<Definition>>>,
 }
 
 /// Which instances are super-components, and their ports in flat terms.
@@ -234,6 +243,98 @@ impl Loader {
         Ok(doc)
     }
 
+    /// The inline `definitions` and `library` files of a document, into the model.
+    fn definitions(&mut self, doc: &Doc, m: &mut Model) -> Result<(), NetlistError> {
+        for (k, (raw, path, dir)) in &doc.definitions {
+            if let Some(t) = &raw.type_name {
+                if t != k {
+                    return Err(NetlistError::InvalidValue {
+                        path: format!("{path}.type"),
+                        found: format!("`{t}`"),
+                        expected: "the definition's key (or no `type`)",
+                    });
+                }
+            }
+            let d = crate::definition::resolve(raw, k, path)?;
+            let d = self.extends_file(d, dir, m)?;
+            register(m, d)?;
+        }
+        for (rel, path, dir) in &doc.library {
+            let file = resolve_rel(dir, rel);
+            if self.definition_type(&file, path, m)?.is_none() {
+                return Err(NetlistError::InvalidValue {
+                    path: path.clone(),
+                    found: format!("the netlist `{rel}`"),
+                    expected: "a component definition file (with a `component` key)",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// If `file` is a definition file, register it (and the definition files
+    /// it extends) and give its type name; `None` for a netlist file.
+    fn definition_type(
+        &mut self,
+        file: &Path,
+        at: &str,
+        m: &mut Model,
+    ) -> Result<Option<String>, NetlistError> {
+        let key = file_key(file);
+        if let Some(defs) = self.def_cache.get(&key).cloned() {
+            for d in defs.iter() {
+                register(m, d.clone())?;
+            }
+            return Ok(defs.last().map(|d| d.type_name.clone()));
+        }
+        let (text, key) = self.open(file, at)?;
+        let node = crate::raw::parse_node(&text, file)?;
+        if !crate::definition::is_definition(&node) {
+            return Ok(None);
+        }
+        self.stack.push((key.clone(), file.to_path_buf()));
+        let label = file.display().to_string();
+        let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut sub = empty_model(String::new());
+        let r = crate::definition::definition_file(&node, &label)
+            .and_then(|d| self.extends_file(d, &dir, &mut sub));
+        self.stack.pop();
+        let d = r?;
+        let name = d.type_name.clone();
+        register(&mut sub, d)?;
+        let defs: Vec<Definition> = sub.definitions.into_values().collect();
+        for d in &defs {
+            register(m, d.clone())?;
+        }
+        self.def_cache.insert(key, Rc::new(defs));
+        Ok(Some(name))
+    }
+
+    /// A definition whose `extends` names a file: load that file and refer to its type by name.
+    fn extends_file(
+        &mut self,
+        mut d: Definition,
+        dir: &Path,
+        m: &mut Model,
+    ) -> Result<Definition, NetlistError> {
+        if let Some(ext) = &mut d.extends {
+            if is_netlist_type(&ext.value) {
+                let file = resolve_rel(dir, &ext.value);
+                match self.definition_type(&file, &ext.path, m)? {
+                    Some(t) => ext.value = t,
+                    None => {
+                        return Err(NetlistError::InvalidValue {
+                            path: ext.path.clone(),
+                            found: format!("the netlist `{}`", ext.value),
+                            expected: "a component definition file (with a `component` key)",
+                        })
+                    }
+                }
+            }
+        }
+        Ok(d)
+    }
+
     /// Load a super-component file (cached).
     fn super_model(&mut self, file: &Path, at: &str) -> Result<Rc<Model>, NetlistError> {
         let key = file_key(file);
@@ -258,18 +359,10 @@ impl Loader {
                 .map_or_else(|| "model".to_string(), |s| s.to_string_lossy().into_owned())
         });
         let mut m = Model {
-            name,
             description: doc.description.clone(),
-            parameters: IndexMap::new(),
-            fluids: IndexMap::new(),
-            components: IndexMap::new(),
-            connections: Vec::new(),
-            outputs: None,
-            initial: Located::new(Initial::Given, "initial"),
-            experiment: Experiment::default(),
-            p_atm: None,
-            ports: IndexMap::new(),
+            ..empty_model(name)
         };
+        self.definitions(&doc, &mut m)?;
 
         for (name, item) in &doc.parameters {
             if !is_identifier(name) {
@@ -310,9 +403,16 @@ impl Loader {
                 });
             }
             let c = &item.v;
-            if is_netlist_type(&c.type_name) {
+            let def_type = if is_netlist_type(&c.type_name) {
+                let file = resolve_rel(&item.ctx.dir, &c.type_name);
+                self.definition_type(&file, &format!("{}.type", item.path), &mut m)?
+            } else {
+                None
+            };
+            if def_type.is_none() && is_netlist_type(&c.type_name) {
                 self.expand_super(name, item, &mut m, &mut supers, &mut override_dims)?;
             } else {
+                let type_name = def_type.unwrap_or_else(|| c.type_name.clone());
                 let mut params = IndexMap::new();
                 for (k, v) in c.params.iter() {
                     let p = format!("{}.params.{k}", item.path);
@@ -327,7 +427,7 @@ impl Loader {
                     name.clone(),
                     Instance {
                         name: name.clone(),
-                        type_name: Located::new(c.type_name.clone(), format!("{}.type", item.path)),
+                        type_name: Located::new(type_name, format!("{}.type", item.path)),
                         params,
                         init,
                         path: item.path.clone(),
@@ -457,6 +557,9 @@ impl Loader {
                 path: type_at,
                 file,
             });
+        }
+        for d in inner.definitions.values() {
+            register(m, d.clone())?;
         }
         let prefix = |n: &str| format!("{outer}.{n}");
         let mut rename = |n: &str| (n != "t").then(|| prefix(n));
@@ -700,7 +803,57 @@ fn merge(doc: &mut Doc, raw: RawNetlist, ctx: &Rc<FileCtx>) -> Result<(), Netlis
     if let Some(v) = raw.p_atm {
         doc.p_atm = Some((v, at("p_atm")));
     }
+    for (i, f) in raw.library.into_iter().enumerate() {
+        doc.library
+            .push((f, at(&format!("library[{i}]")), ctx.dir.clone()));
+    }
+    for (k, d) in raw.definitions.0 {
+        let p = crate::definition::inline_path(&ctx.label, &k);
+        doc.definitions.insert(k, (d, p, ctx.dir.clone()));
+    }
     Ok(())
+}
+
+fn empty_model(name: String) -> Model {
+    Model {
+        name,
+        description: None,
+        parameters: IndexMap::new(),
+        fluids: IndexMap::new(),
+        components: IndexMap::new(),
+        connections: Vec::new(),
+        outputs: None,
+        initial: Located::new(Initial::Given, "initial"),
+        experiment: Experiment::default(),
+        p_atm: None,
+        ports: IndexMap::new(),
+        definitions: IndexMap::new(),
+    }
+}
+
+/// Add a definition to the model's; the same type defined twice must be the same definition.
+fn register(m: &mut Model, d: Definition) -> Result<(), NetlistError> {
+    match m.definitions.get(&d.type_name) {
+        Some(old) => {
+            let same = Definition {
+                path: old.path.clone(),
+                ..d.clone()
+            } == *old;
+            if same {
+                Ok(())
+            } else {
+                Err(NetlistError::DefinitionClash {
+                    path: d.path.clone(),
+                    type_name: d.type_name.clone(),
+                    other: old.path.clone(),
+                })
+            }
+        }
+        None => {
+            m.definitions.insert(d.type_name.clone(), d);
+            Ok(())
+        }
+    }
 }
 
 // ---------------------------------------------------------------- values

@@ -144,6 +144,11 @@ fn docs_examples_parse() {
             continue;
         }
         n += 1;
+        if json.contains("\"component\"") {
+            // a component definition file
+            crate::parse_definition(json, &doc).unwrap_or_else(|e| panic!("{e}\n{json}"));
+            continue;
+        }
         crate::raw::parse_raw(json, &doc).unwrap_or_else(|e| panic!("{e}\n{json}"));
         if !json.contains("extends") && !json.contains(".json\"") {
             load_str(json, &doc).unwrap_or_else(|e| panic!("{e}\n{json}"));

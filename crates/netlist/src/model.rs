@@ -221,6 +221,10 @@ pub struct Model {
     /// The netlist's own `ports` (outer name → flat inner port), empty
     /// unless it declares them; used when it is a super-component.
     pub ports: IndexMap<String, PortRef>,
+    /// Component types written as equations that this model (or one of its
+    /// super-components) defines inline, lists in `library`, or names by
+    /// file in a `type`, by type name. Instances name them by that type.
+    pub definitions: IndexMap<String, crate::Definition>,
 }
 
 // ------------------------------------------------------------- evaluation

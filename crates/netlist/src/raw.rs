@@ -73,6 +73,12 @@ pub struct RawNetlist {
     /// Atmospheric pressure for components that need absolute pressure (default 101325 Pa).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p_atm: Option<RawValue>,
+    /// Component definition files (relative to this file) whose types the components may name.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub library: Vec<String>,
+    /// Component types written as equations, by type name (`user.CubicSpring`).
+    #[serde(default, skip_serializing_if = "RawMap::is_empty")]
+    pub definitions: RawMap<crate::definition::RawDefinition>,
 }
 
 /// A component instance.
@@ -234,7 +240,12 @@ pub(crate) fn parse_raw_labeled(
     origin: &Path,
     label: &str,
 ) -> Result<RawNetlist, NetlistError> {
-    let node: Node = serde_json::from_str(json).map_err(|e| {
+    RawNetlist::from_node(&parse_node(json, origin)?, label)
+}
+
+/// Parse JSON text into the tree that keeps repeated keys.
+pub(crate) fn parse_node(json: &str, origin: &Path) -> Result<Node, NetlistError> {
+    serde_json::from_str(json).map_err(|e| {
         let msg = e.to_string();
         let suffix = format!(" at line {} column {}", e.line(), e.column());
         NetlistError::InvalidJson {
@@ -243,8 +254,7 @@ pub(crate) fn parse_raw_labeled(
             column: e.column(),
             message: msg.strip_suffix(&suffix).unwrap_or(&msg).to_string(),
         }
-    })?;
-    RawNetlist::from_node(&node, label)
+    })
 }
 
 // ------------------------------------------------------------ the JSON tree
@@ -328,17 +338,17 @@ impl<'de> Deserialize<'de> for Node {
 
 /// Location context: a file label and a JSON path inside it.
 #[derive(Clone)]
-struct At<'a> {
-    label: &'a str,
-    path: String,
+pub(crate) struct At<'a> {
+    pub(crate) label: &'a str,
+    pub(crate) path: String,
 }
 
 impl At<'_> {
-    fn loc(&self) -> String {
+    pub(crate) fn loc(&self) -> String {
         crate::model::locate(self.label, &self.path)
     }
 
-    fn key(&self, k: &str) -> Self {
+    pub(crate) fn key(&self, k: &str) -> Self {
         At {
             label: self.label,
             path: if self.path.is_empty() {
@@ -349,14 +359,14 @@ impl At<'_> {
         }
     }
 
-    fn index(&self, i: usize) -> Self {
+    pub(crate) fn index(&self, i: usize) -> Self {
         At {
             label: self.label,
             path: format!("{}[{i}]", self.path),
         }
     }
 
-    fn wrong(&self, expected: &'static str, n: &Node) -> NetlistError {
+    pub(crate) fn wrong(&self, expected: &'static str, n: &Node) -> NetlistError {
         NetlistError::WrongType {
             path: self.loc(),
             expected,
@@ -381,13 +391,15 @@ const TOP_KEYS: &[&str] = &[
     "experiment",
     "ports",
     "p_atm",
+    "library",
+    "definitions",
 ];
 const COMPONENT_KEYS: &[&str] = &["type", "params", "init", "description"];
 const EXPERIMENT_KEYS: &[&str] = &["t_end", "output_interval", "rtol", "atol", "solver"];
 
 /// An object's entries after checking for repeated and (if `allowed` is
 /// given) unknown keys.
-fn object<'n>(
+pub(crate) fn object<'n>(
     n: &'n Node,
     at: &At<'_>,
     what: &'static str,
@@ -418,18 +430,18 @@ fn object<'n>(
     Ok(entries)
 }
 
-fn get<'n>(entries: &'n [(String, Node)], key: &str) -> Option<&'n Node> {
+pub(crate) fn get<'n>(entries: &'n [(String, Node)], key: &str) -> Option<&'n Node> {
     entries.iter().find(|(k, _)| k == key).map(|(_, n)| n)
 }
 
-fn string(n: &Node, at: &At<'_>) -> Result<String, NetlistError> {
+pub(crate) fn string(n: &Node, at: &At<'_>) -> Result<String, NetlistError> {
     match n {
         Node::Str(s) => Ok(s.clone()),
         other => Err(at.wrong("a string", other)),
     }
 }
 
-fn strings(n: &Node, at: &At<'_>) -> Result<Vec<String>, NetlistError> {
+pub(crate) fn strings(n: &Node, at: &At<'_>) -> Result<Vec<String>, NetlistError> {
     let Node::Arr(items) = n else {
         return Err(at.wrong("an array of strings", n));
     };
@@ -440,14 +452,14 @@ fn strings(n: &Node, at: &At<'_>) -> Result<Vec<String>, NetlistError> {
         .collect()
 }
 
-fn number(n: &Node, at: &At<'_>) -> Result<f64, NetlistError> {
+pub(crate) fn number(n: &Node, at: &At<'_>) -> Result<f64, NetlistError> {
     match n {
         Node::Num(v) => Ok(*v),
         other => Err(at.wrong("a number", other)),
     }
 }
 
-fn value(n: &Node, at: &At<'_>) -> Result<RawValue, NetlistError> {
+pub(crate) fn value(n: &Node, at: &At<'_>) -> Result<RawValue, NetlistError> {
     Ok(match n {
         Node::Num(v) => RawValue::Number(*v),
         Node::Str(s) => RawValue::String(s.clone()),
@@ -463,7 +475,7 @@ fn value(n: &Node, at: &At<'_>) -> Result<RawValue, NetlistError> {
     })
 }
 
-fn map<V>(
+pub(crate) fn map<V>(
     n: &Node,
     at: &At<'_>,
     what: &'static str,
@@ -477,7 +489,7 @@ fn map<V>(
     Ok(RawMap(m))
 }
 
-fn opt<T>(
+pub(crate) fn opt<T>(
     entries: &[(String, Node)],
     key: &str,
     at: &At<'_>,
@@ -558,6 +570,11 @@ impl RawNetlist {
             experiment: opt(e, "experiment", &at, experiment)?,
             ports: opt(e, "ports", &at, |n, at| map(n, at, "port", string))?,
             p_atm: opt(e, "p_atm", &at, value)?,
+            library: opt(e, "library", &at, strings)?.unwrap_or_default(),
+            definitions: opt(e, "definitions", &at, |n, at| {
+                map(n, at, "definition", crate::definition::raw_definition)
+            })?
+            .unwrap_or_default(),
         })
     }
 }

@@ -364,6 +364,9 @@ fn reference(t: &T) -> f64 {
                 }
                 Func::Min => v[0].min(v[1]),
                 Func::Max => v[0].max(v[1]),
+                Func::Tanh => v[0].tanh(),
+                // not in `Func::ALL`: never generated
+                Func::Der => f64::NAN,
                 Func::If => {
                     if v[0] != 0.0 {
                         v[1]

@@ -1,0 +1,160 @@
+//! `kirchhoff library`: the component types (built in, and the definitions
+//! of the files given with `--with`), as a list, one reference page, JSON,
+//! or the markdown pages.
+
+use std::path::{Path, PathBuf};
+
+use indexmap::IndexMap;
+use kirchhoff_components::{docs, Component, DefaultValue, Library, ParamKind};
+use kirchhoff_netlist::Definition;
+
+use crate::CliError;
+
+/// The definitions of `--with` files: a definition file gives its own
+/// (and its bases'), a netlist those it uses.
+fn user_definitions(files: &[PathBuf]) -> Result<IndexMap<String, Definition>, CliError> {
+    let mut out = IndexMap::new();
+    for f in files {
+        let text = std::fs::read_to_string(f).map_err(|e| CliError::Io {
+            path: f.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let is_definition = serde_json::from_str::<serde_json::Value>(&text)
+            .is_ok_and(|v| v.get("component").is_some());
+        let defs = if is_definition {
+            // a netlist naming the file loads it with its bases
+            let dir = f.parent().unwrap_or(Path::new("."));
+            let name = f.file_name().map(|n| n.to_string_lossy().into_owned());
+            let wrapper = serde_json::json!({"format": "kirchhoff/1", "library": [name]});
+            kirchhoff_netlist::load_str(&wrapper.to_string(), &dir.join("(library).json"))?
+                .definitions
+        } else {
+            kirchhoff_netlist::load_file(f)?.definitions
+        };
+        out.extend(defs);
+    }
+    Ok(out)
+}
+
+pub fn command(
+    type_name: Option<String>,
+    json: bool,
+    markdown: Option<PathBuf>,
+    with: &[PathBuf],
+) -> Result<(), CliError> {
+    let lib = Library::with_definitions(&user_definitions(with)?)
+        .map_err(kirchhoff_flatten::FlattenError::from)?;
+    let all = lib.components();
+    if let Some(dir) = markdown {
+        std::fs::create_dir_all(&dir).map_err(|e| CliError::Io {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let write = |name: String, text: String| {
+            let p = dir.join(name);
+            std::fs::write(&p, text).map_err(|e| CliError::Io {
+                path: p.display().to_string(),
+                message: e.to_string(),
+            })
+        };
+        write("README.md".into(), docs::index())?;
+        for c in &all {
+            write(format!("{}.md", c.spec().type_name), docs::page(*c))?;
+        }
+        return Ok(());
+    }
+    match type_name {
+        Some(t) => {
+            let c = lib.lookup(&t).ok_or_else(|| CliError::Flag {
+                flag: "TYPE".into(),
+                message: format!("no component type `{t}` (see `kirchhoff library`)"),
+            })?;
+            if json {
+                let v = spec_json(c, &lib);
+                println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+            } else {
+                print!("{}", docs::page(c));
+            }
+        }
+        None if json => {
+            let v: Vec<_> = all.iter().map(|c| spec_json(*c, &lib)).collect();
+            println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        }
+        None => {
+            for c in &all {
+                let s = c.spec();
+                let from = match c.definition() {
+                    Some(d) if lib.is_user(s.type_name) => format!("  [{}]", d.path),
+                    _ => String::new(),
+                };
+                println!("{:34} {}{from}", s.type_name, s.summary);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A parameter's default as JSON: its SI number, its word, or `null`.
+fn default_json(d: DefaultValue) -> serde_json::Value {
+    match d {
+        DefaultValue::Number(v) => serde_json::json!(v),
+        DefaultValue::Text(t) => serde_json::json!(t),
+        DefaultValue::Required | DefaultValue::Optional => serde_json::Value::Null,
+    }
+}
+
+fn kind_word(k: ParamKind) -> &'static str {
+    match k {
+        ParamKind::Real => "real",
+        ParamKind::Integer => "integer",
+        ParamKind::Choice(_) => "choice",
+        ParamKind::TimeExpr => "expression of t",
+        ParamKind::Vector => "vector",
+        ParamKind::Matrix => "matrix",
+        ParamKind::Fluid => "fluid name",
+    }
+}
+
+/// One component type as JSON: real values, units, domains and choices.
+pub fn spec_json(c: &dyn Component, lib: &Library) -> serde_json::Value {
+    let s = c.spec();
+    let params: Vec<_> = s
+        .params
+        .iter()
+        .map(|p| {
+            let mut o = serde_json::json!({
+                "name": p.name,
+                "kind": kind_word(p.kind),
+                "unit": p.dim.to_string(),
+                "default": default_json(p.default),
+                "required": p.default == DefaultValue::Required,
+                "doc": p.doc,
+            });
+            if let ParamKind::Choice(words) = p.kind {
+                o["choices"] = serde_json::json!(words);
+            }
+            if !p.bounds.is_any() {
+                o["domain"] = serde_json::json!({
+                    "min": p.bounds.min, "max": p.bounds.max,
+                    "exclusive_min": p.bounds.exclusive_min, "exclusive_max": p.bounds.exclusive_max,
+                    "text": p.bounds.to_string(),
+                });
+            }
+            o
+        })
+        .collect();
+    let (source, file) = match c.definition() {
+        Some(d) if lib.is_user(s.type_name) => ("definition", Some(d.path.clone())),
+        Some(d) => ("built-in definition", Some(d.path.clone())),
+        None => ("rust", None),
+    };
+    serde_json::json!({
+        "type": s.type_name,
+        "summary": s.summary,
+        "source": source,
+        "file": file,
+        "ports": s.ports.iter().map(|p| serde_json::json!({"name": p.name, "domain": p.domain.name(), "optional": p.optional, "doc": p.doc})).collect::<Vec<_>>(),
+        "params": params,
+        "variables": s.vars.iter().map(|v| serde_json::json!({"name": v.name, "unit": v.dim.to_string(), "state": v.state, "start": v.start, "doc": v.doc})).collect::<Vec<_>>(),
+    })
+}

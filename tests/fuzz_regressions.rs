@@ -103,8 +103,11 @@ fn the_seed_netlists_replay_without_panic() {
         // the largest shipped model (chevillot_70dof, 70 DOF) needs ≈ 80 s here
         let r = replay_within(p, 2 * BUDGET);
         if i < n_models {
+            // a component definition file is not a netlist (the models naming it load it)
+            let definition = std::fs::read_to_string(p).is_ok_and(|t| t.contains("\"component\""));
             match r {
                 Ok(()) => models_ok += 1,
+                Err(_) if definition => {}
                 Err(e) => assert!(
                     e.contains("cannot read"),
                     "{}: a shipped model fails only on an unresolvable relative file: {e}",

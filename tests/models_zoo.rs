@@ -27,6 +27,10 @@ fn run(path: &Path, rel: &str) -> Option<String> {
             println!("  {rel}: part (declares `ports`), skipped");
             return None;
         }
+        if o.contains_key("component") {
+            println!("  {rel}: component definition, skipped (the models that use it run)");
+            return None;
+        }
     }
     let start = Instant::now();
     let (model, dae) = match kirchhoff::cli::load(path) {

@@ -792,19 +792,7 @@ mod tests {
     /// `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema`.
     #[test]
     fn definition_schema_is_committed() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../docs/component.schema.json");
-        let now = definition_schema();
-        if std::env::var_os("KIRCHHOFF_BLESS").is_some() {
-            std::fs::write(&path, &now).unwrap();
-            return;
-        }
-        let committed = std::fs::read_to_string(&path).unwrap_or_default();
-        assert!(
-            committed == now,
-            "docs/component.schema.json is out of date; regenerate it with \
-             `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema` and commit it"
-        );
+        crate::tests::assert_committed("component.schema.json", &definition_schema());
     }
 
     #[test]

@@ -89,23 +89,27 @@ pub(crate) fn strip_null(v: &mut serde_json::Value) {
 mod tests {
     use super::*;
 
-    /// docs/netlist.schema.json must match [`json_schema`]. To regenerate:
-    /// `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema`.
-    #[test]
-    fn schema_is_committed() {
-        let path =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/netlist.schema.json");
-        let now = json_schema();
+    /// `docs/<file>` must hold `now`; `KIRCHHOFF_BLESS=1` writes it instead.
+    pub(crate) fn assert_committed(file: &str, now: &str) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../docs")
+            .join(file);
         if std::env::var_os("KIRCHHOFF_BLESS").is_some() {
-            std::fs::write(&path, &now).unwrap();
+            std::fs::write(&path, now).unwrap();
             return;
         }
         let committed = std::fs::read_to_string(&path).unwrap_or_default();
         assert!(
             committed == now,
-            "docs/netlist.schema.json is out of date with the raw netlist types; \
-             regenerate it with `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema` \
-             and commit it"
+            "docs/{file} is out of date with the raw types; regenerate it with \
+             `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema` and commit it"
         );
+    }
+
+    /// docs/netlist.schema.json must match [`json_schema`]. To regenerate:
+    /// `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema`.
+    #[test]
+    fn schema_is_committed() {
+        assert_committed("netlist.schema.json", &json_schema());
     }
 }

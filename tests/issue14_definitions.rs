@@ -151,3 +151,49 @@ fn issue14_user_cubic_spring_deflects_to_the_cardano_root() {
     // not the linear spring's F/k: the cubic term carries load
     assert!(s < 0.9 * f / k);
 }
+
+/// The same model built from the Rust library parts and from the
+/// definition-file parts: the same states, and the same motion to round-off
+/// (the equations are the same physics in the same pool; only the order of
+/// the terms differs).
+#[test]
+fn issue14_definition_parts_run_as_the_library_parts() {
+    let path = fixtures().join("free_vibration.json");
+    let user = kirchhoff::netlist::load_file(&path).expect("loads");
+    let mut lib = user.clone();
+    for (name, ty) in [
+        ("wall", "translational.Fixed"),
+        ("spring", "translational.SpringDamper"),
+        ("mass", "translational.Mass"),
+    ] {
+        lib.components[name].type_name.value = ty.into();
+    }
+    let (a, b) = (
+        kirchhoff::flatten::flatten(&user).unwrap(),
+        kirchhoff::flatten::flatten(&lib).unwrap(),
+    );
+    assert_eq!(
+        (a.info.states, a.info.algebraics),
+        (b.info.states, b.info.algebraics)
+    );
+    let setup = SimulationSetup {
+        t_end: 0.5,
+        output_interval: 0.005,
+        rtol: 1e-10,
+        atol: 1e-12,
+        method: Method::Esdirk34,
+        vars: vec!["mass.x".into()],
+    };
+    let (ra, rb) = (
+        run_simulation(&a, &setup).unwrap(),
+        run_simulation(&b, &setup).unwrap(),
+    );
+    let (xa, xb) = (ra.column("mass.x").unwrap(), rb.column("mass.x").unwrap());
+    let worst = xa
+        .iter()
+        .zip(xb)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0_f64, f64::max);
+    assert!(worst < 1e-9 * 0.01, "the two differ by {worst:e} m");
+    assert_eq!(ra.stats.steps, rb.stats.steps, "the same step count");
+}

@@ -346,4 +346,41 @@ mod tests {
             Err(FlattenError::StructuralOverride { .. })
         ));
     }
+
+    /// Issue 18 item 3: a value outside a parameter's physical domain is refused
+    /// at load, on `--set` and at a sweep point, naming where it came from.
+    #[test]
+    fn issue18_out_of_domain_values_are_refused_with_their_source() {
+        let json = r#"{"format": "kirchhoff/1", "parameters": {"m_nom": "2 kg"},
+          "components": {
+            "wall": {"type": "translational.Fixed"},
+            "spring": {"type": "translational.Spring", "params": {"k": "1 kN/m"}},
+            "mass": {"type": "translational.Mass", "params": {"m": "=m_nom"}}},
+          "connections": [["wall.flange", "spring.a"], ["spring.b", "mass.a"]]}"#;
+        let mut dae = flatten(json);
+        // through the expression that reads it
+        let e = dae.set_params(&[("m_nom".into(), -1.0)]).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.starts_with("components.mass.params.m (`=m_nom`; m_nom from --set m_nom):"),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("mass.m = -1 is outside its physical domain: it must be > 0"),
+            "{msg}"
+        );
+        // zero is outside an exclusive bound too; a positive value is fine
+        let mut t = dae.params.clone();
+        t.set_from("mass.m", 0.0, "--param mass.m = 0").unwrap();
+        let e = t.evaluate().unwrap_err();
+        assert_eq!(e.path().as_deref(), Some("--param mass.m = 0"));
+        dae.set_params(&[("m_nom".into(), 3.0)]).unwrap();
+        // at load: the same check
+        let bad = json.replace("\"m_nom\": \"2 kg\"", "\"m_nom\": \"-2 kg\"");
+        let m = kirchhoff_netlist::load_str(&bad, std::path::Path::new("test.json")).unwrap();
+        assert!(matches!(
+            crate::flatten(&m),
+            Err(FlattenError::OutOfDomain { .. })
+        ));
+    }
 }

@@ -214,6 +214,7 @@ pub fn causalize(inst: &mut Instantiated, red: &Reduced) -> Result<Causal, Flatt
                         state_hint: false,
                         start: None,
                         start_param: None,
+                        nominal: None,
                     });
                     let id = (inst.vars.len() - 1) as u32;
                     let leaf = inst.pool.var(id);

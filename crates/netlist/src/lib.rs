@@ -19,6 +19,7 @@
 //! expressions), [`raw`] (the JSON as written; serde and JSON Schema),
 //! [`model`] (the resolved model), [`load`] (file loading and resolution).
 
+pub mod definition;
 pub mod error;
 pub mod expr;
 mod json_path;
@@ -27,6 +28,10 @@ pub mod model;
 pub mod raw;
 pub mod units;
 
+pub use definition::{
+    definition_schema, parse_definition, parse_equation, Bounds, DefEquation, Definition, ParamDef,
+    PortDef, PortDomain, VarDef,
+};
 pub use error::NetlistError;
 pub use expr::{parse_expr, BinOp, DimError, DimOrAny, EvalError, Expr, ExprError, Func};
 pub use load::{is_netlist_type, load_file, load_str};
@@ -52,7 +57,7 @@ pub fn json_schema() -> String {
     s
 }
 
-fn strip_null(v: &mut serde_json::Value) {
+pub(crate) fn strip_null(v: &mut serde_json::Value) {
     use serde_json::Value as J;
     let J::Object(obj) = v else {
         if let J::Array(items) = v {
@@ -85,23 +90,27 @@ fn strip_null(v: &mut serde_json::Value) {
 mod tests {
     use super::*;
 
-    /// docs/netlist.schema.json must match [`json_schema`]. To regenerate:
-    /// `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema`.
-    #[test]
-    fn schema_is_committed() {
-        let path =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/netlist.schema.json");
-        let now = json_schema();
+    /// `docs/<file>` must hold `now`; `KIRCHHOFF_BLESS=1` writes it instead.
+    pub(crate) fn assert_committed(file: &str, now: &str) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../docs")
+            .join(file);
         if std::env::var_os("KIRCHHOFF_BLESS").is_some() {
-            std::fs::write(&path, &now).unwrap();
+            std::fs::write(&path, now).unwrap();
             return;
         }
         let committed = std::fs::read_to_string(&path).unwrap_or_default();
         assert!(
             committed == now,
-            "docs/netlist.schema.json is out of date with the raw netlist types; \
-             regenerate it with `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema` \
-             and commit it"
+            "docs/{file} is out of date with the raw types; regenerate it with \
+             `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema` and commit it"
         );
+    }
+
+    /// docs/netlist.schema.json must match [`json_schema`]. To regenerate:
+    /// `KIRCHHOFF_BLESS=1 cargo test -p kirchhoff-netlist schema`.
+    #[test]
+    fn schema_is_committed() {
+        assert_committed("netlist.schema.json", &json_schema());
     }
 }

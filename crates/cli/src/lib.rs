@@ -2,17 +2,22 @@
 //!
 //! Pipeline position: the last stage. It drives the pipeline (load →
 //! flatten → analyse → report) for the command-line contract of
-//! ../shared/spec/cli.md and maps every failure to its exit status:
+//! docs/spec/cli.md and maps every failure to its exit status:
 //! 1 invalid model or input, 2 usage, 3 numerical failure. Nothing else in
 //! the workspace depends on it.
 // Errors carry their location and what was expected in the user's terms; they
 // are built once, on the way out, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
+pub mod diagram;
+pub mod display;
+pub mod flags;
 pub mod fuzz_entry;
+mod library;
 pub mod linear;
 mod plot;
 pub mod post;
+pub mod report;
 pub mod simulate;
 
 use std::path::{Path, PathBuf};
@@ -249,7 +254,7 @@ pub enum Command {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
         /// Only modes up to this frequency.
-        #[arg(long)]
+        #[arg(long, value_parser = flags::finite)]
         max_freq: Option<f64>,
         #[arg(long)]
         json: bool,
@@ -270,11 +275,19 @@ pub enum Command {
         /// Write the markdown reference pages into this folder.
         #[arg(long, value_name = "DIR")]
         markdown: Option<PathBuf>,
+        /// Also list the component definitions of this file: a definition
+        /// file, or a netlist (its `library`, `definitions` and definition types).
+        #[arg(long = "with", value_name = "FILE")]
+        with: Vec<PathBuf>,
     },
     /// Spectrum of result columns: FFT, STFT spectrogram or Morlet wavelet scalogram.
     Spectrum(post::SpectrumArgs),
     /// Mean, min, max, peak-to-peak, RMS and std of result columns over a time window.
     Metrics(post::MetricsArgs),
+    /// Draw the netlist as a schematic (SVG or PNG).
+    Diagram(diagram::DiagramArgs),
+    /// Write one self-contained HTML report: diagram, parameters, check, plots, modes, sweep.
+    Report(report::ReportArgs),
 }
 
 /// Run the command line; the exit status follows the contract.
@@ -313,6 +326,11 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             if let Some(outs) = &m.outputs {
                 kirchhoff_sim::check_output_names(&dae, outs)?;
             }
+            // the whole file is checked: an experiment that `simulate` would refuse is an
+            // error here too (a model without t_end is complete: simulate then asks for --t-end)
+            if m.experiment.t_end.is_some() {
+                simulate::setup(&m, &dae, &simulate::SimulateArgs::for_model(&model))?;
+            }
             let i = &dae.info;
             if json {
                 let report = serde_json::json!({
@@ -320,6 +338,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     "index": 1, "components": i.components, "events": i.events,
                     "aliases_eliminated": i.aliases_eliminated, "raw_equations": i.raw_equations,
                     "jacobian_nonzeros": i.jacobian_nonzeros,
+                    "user_components": user_components(&m),
                 });
                 println!("{report}");
             } else {
@@ -340,10 +359,13 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             type_name,
             json,
             markdown,
-        } => library(type_name, json, markdown),
+            with,
+        } => library::command(type_name, json, markdown, &with),
         Command::Sweep(args) => linear::sweep_command(args),
         Command::Spectrum(args) => post::spectrum_command(args),
         Command::Metrics(args) => post::metrics_command(args),
+        Command::Diagram(args) => diagram::command(args),
+        Command::Report(args) => report::command(args),
         Command::Freqresp(args) => linear::freqresp_command(args),
         Command::Linearize(args) => linear::linearize_command(args),
         Command::Equilibrium {
@@ -365,66 +387,17 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     }
 }
 
-fn library(
-    type_name: Option<String>,
-    json: bool,
-    markdown: Option<PathBuf>,
-) -> Result<(), CliError> {
-    use kirchhoff_components::{docs, lookup, registry};
-    if let Some(dir) = markdown {
-        std::fs::create_dir_all(&dir).map_err(|e| CliError::Io {
-            path: dir.display().to_string(),
-            message: e.to_string(),
-        })?;
-        let write = |name: String, text: String| {
-            let p = dir.join(name);
-            std::fs::write(&p, text).map_err(|e| CliError::Io {
-                path: p.display().to_string(),
-                message: e.to_string(),
-            })
-        };
-        write("README.md".into(), docs::index())?;
-        for c in registry() {
-            write(format!("{}.md", c.spec().type_name), docs::page(*c))?;
-        }
-        return Ok(());
-    }
-    match type_name {
-        Some(t) => {
-            let c = lookup(&t).ok_or_else(|| CliError::Flag {
-                flag: "TYPE".into(),
-                message: format!("no component type `{t}` (see `kirchhoff library`)"),
-            })?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&spec_json(c)).unwrap_or_default()
-                );
-            } else {
-                print!("{}", docs::page(c));
-            }
-        }
-        None => {
-            if json {
-                let all: Vec<_> = registry().iter().map(|c| spec_json(*c)).collect();
-                println!("{}", serde_json::to_string_pretty(&all).unwrap_or_default());
-            } else {
-                for c in registry() {
-                    println!("{:34} {}", c.spec().type_name, c.spec().summary);
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-fn spec_json(c: &dyn kirchhoff_components::Component) -> serde_json::Value {
-    let s = c.spec();
-    serde_json::json!({
-        "type": s.type_name,
-        "summary": s.summary,
-        "ports": s.ports.iter().map(|p| serde_json::json!({"name": p.name, "domain": p.domain.name(), "optional": p.optional})).collect::<Vec<_>>(),
-        "params": s.params.iter().map(|p| serde_json::json!({"name": p.name, "unit": p.dim.to_string(), "default": format!("{:?}", p.default), "doc": p.doc})).collect::<Vec<_>>(),
-        "variables": s.vars.iter().map(|v| serde_json::json!({"name": v.name, "unit": v.dim.to_string(), "state": v.state})).collect::<Vec<_>>(),
-    })
+/// The instances of the model's own component definitions, for `check --json`:
+/// instance, type and the definition's location.
+fn user_components(m: &Model) -> Vec<serde_json::Value> {
+    m.components
+        .values()
+        .filter_map(|c| {
+            let d = m.definitions.get(&c.type_name.value)?;
+            Some(serde_json::json!({
+                "name": c.name, "type": d.type_name, "definition": d.path,
+                "equations": d.equations.len(),
+            }))
+        })
+        .collect()
 }

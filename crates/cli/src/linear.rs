@@ -6,18 +6,17 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use kirchhoff_analysis::{equilibrium, linearize, modes, EquilibriumOptions};
 
 use crate::CliError;
+use kirchhoff_flatten::Dae;
 
 fn flag_time(flag: &str, s: &Option<String>) -> Result<f64, CliError> {
     match s {
         None => Ok(0.0),
-        Some(v) => v.trim().parse::<f64>().or_else(|_| {
-            kirchhoff_netlist::parse_quantity(v)
-                .map(|q| q.0)
-                .map_err(|e| CliError::Flag {
-                    flag: flag.into(),
-                    message: format!("`{v}`: {e}"),
-                })
-        }),
+        Some(v) => crate::flags::quantity(
+            flag,
+            v,
+            kirchhoff_netlist::Dimension::TIME,
+            "a time (s, ms)",
+        ),
     }
 }
 
@@ -98,6 +97,26 @@ pub fn equilibrium_command(
     Ok(())
 }
 
+/// The modes of the linearisation at state `y` (time `t`, parameters `p`), with the
+/// relations (contacts, friction modes) as they stand there.
+pub fn modes_at(
+    dae: &Dae,
+    t: f64,
+    y: &[f64],
+    p: &[f64],
+) -> Result<Vec<kirchhoff_analysis::Mode>, CliError> {
+    let mut regs = vec![0.0; dae.scratch_len().max(1)];
+    let live = dae.relations_now(t, y, p, &mut regs);
+    let lin = linearize(dae, t, y, p, Some(&live)).map_err(|e| CliError::Analysis {
+        flag: "modes".into(),
+        source: e,
+    })?;
+    modes(&lin).map_err(|e| CliError::Analysis {
+        flag: "modes".into(),
+        source: e,
+    })
+}
+
 pub fn modes_command(
     model: &Path,
     at: Option<String>,
@@ -149,16 +168,7 @@ pub fn modes_command(
             (t, eq.y, p, "equilibrium")
         }
     };
-    let mut regs = vec![0.0; dae.scratch_len().max(1)];
-    let live = dae.relations_now(t, &y, &p, &mut regs);
-    let lin = linearize(&dae, t, &y, &p, Some(&live)).map_err(|e| CliError::Analysis {
-        flag: "modes".into(),
-        source: e,
-    })?;
-    let mut ms = modes(&lin).map_err(|e| CliError::Analysis {
-        flag: "modes".into(),
-        source: e,
-    })?;
+    let mut ms = modes_at(&dae, t, &y, &p)?;
     if let Some(f) = max_freq {
         ms.retain(|m| m.freq_hz <= f);
     }
@@ -216,46 +226,26 @@ pub fn modes_command(
 }
 
 /// One `--param NAME=START:STOP:COUNT`.
-fn parse_range(s: &str, log: bool) -> Result<(String, Vec<f64>), CliError> {
+pub fn parse_range(s: &str, log: bool) -> Result<(String, Vec<f64>), CliError> {
+    let flag = format!("--param {s}");
     let bad = |m: &str| CliError::Flag {
-        flag: format!("--param {s}"),
-        message: m.to_string(),
+        flag: flag.clone(),
+        message: m.into(),
     };
     let (name, range) = s
         .split_once('=')
+        .filter(|(_, r)| r.split(':').count() == 3)
         .ok_or_else(|| bad("expected NAME=START:STOP:COUNT"))?;
-    let parts: Vec<&str> = range.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad("expected NAME=START:STOP:COUNT"));
-    }
-    let num = |x: &str| -> Result<f64, CliError> {
-        x.trim().parse::<f64>().or_else(|_| {
-            kirchhoff_netlist::parse_quantity(x)
-                .map(|q| q.0)
-                .map_err(|e| bad(&e.to_string()))
-        })
-    };
-    let (a, b) = (num(parts[0])?, num(parts[1])?);
-    let n: usize = parts[2]
-        .trim()
-        .parse()
-        .map_err(|_| bad("COUNT must be a whole number ≥ 2"))?;
-    if n < 2 {
-        return Err(bad("COUNT must be at least 2"));
-    }
-    if log && (a <= 0.0 || b <= 0.0) {
+    let values = crate::flags::grid(&flag, range, crate::flags::Spacing::Linear)?;
+    if log && !(values[0] > 0.0 && values[values.len() - 1] > 0.0) {
         return Err(bad("--log needs positive START and STOP"));
     }
-    let values = (0..n)
-        .map(|i| {
-            let f = i as f64 / (n - 1) as f64;
-            if log {
-                (a.ln() + f * (b.ln() - a.ln())).exp()
-            } else {
-                a + f * (b - a)
-            }
-        })
-        .collect();
+    let spacing = if log {
+        crate::flags::Spacing::Log
+    } else {
+        crate::flags::Spacing::Linear
+    };
+    let values = crate::flags::grid(&flag, range, spacing)?;
     Ok((name.trim().to_string(), values))
 }
 
@@ -270,7 +260,7 @@ pub struct SweepArgs {
     pub log: bool,
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    #[arg(long)]
+    #[arg(long, value_parser = crate::flags::finite)]
     pub max_freq: Option<f64>,
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
@@ -315,6 +305,17 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
         dae.params.check_overridable(&format!("--param {n}"), n)?;
     }
     let names: Vec<String> = ranges.iter().map(|r| r.0.clone()).collect();
+    // a range reaching outside a parameter's physical domain (a mass ≤ 0) is refused
+    // before the sweep: the domains are intervals, so the ends of the ranges tell
+    for v in &ranges {
+        for x in [v.1.first(), v.1.last()].into_iter().flatten() {
+            let fixed: Vec<f64> = ranges.iter().map(|r| r.1[0]).collect();
+            let mut at = fixed;
+            let k = names.iter().position(|n| *n == v.0).unwrap_or(0);
+            at[k] = *x;
+            kirchhoff_analysis::params_with(&dae, &names, &at)?;
+        }
+    }
     // check the destination before the (long) computation, so that an
     // interrupted sweep can always write what it finished
     if let Some(o) = &args.out {
@@ -445,7 +446,13 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
             } else {
                 "frequency [Hz]"
             };
-            crate::plot::root_locus(plot, &title, &names[0], freq_label, &pts)?;
+            crate::plot::root_locus(
+                plot,
+                &title,
+                &param_label(&dae, &names[0]),
+                freq_label,
+                &pts,
+            )?;
         } else {
             let cells: Vec<(f64, f64, Option<f64>)> = lines
                 .iter()
@@ -461,7 +468,12 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                     (p.values[0], p.values[1], worst)
                 })
                 .collect();
-            crate::plot::stability_map(plot, &title, (&names[0], &names[1]), &cells)?;
+            crate::plot::stability_map(
+                plot,
+                &title,
+                (&param_label(&dae, &names[0]), &param_label(&dae, &names[1])),
+                &cells,
+            )?;
         }
     }
     match &args.out {
@@ -490,6 +502,19 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
         println!("{}", serde_json::json!({ "hopf": list }));
     }
     Ok(())
+}
+
+/// A swept parameter with its SI unit, for plot axes: `k_pad [N/m]`.
+pub fn param_label(dae: &Dae, name: &str) -> String {
+    let dim = dae
+        .params
+        .by_name
+        .get(name)
+        .and_then(|&i| dae.params.dims.get(i as usize).copied().flatten());
+    match dim {
+        Some(d) if !d.is_none() => format!("{name} [{}]", d.si_name()),
+        _ => name.to_string(),
+    }
 }
 
 fn write_file(path: &std::path::Path, text: &str) -> Result<(), CliError> {
@@ -557,32 +582,22 @@ pub fn freqresp_command(args: FreqrespArgs) -> Result<(), CliError> {
             message: "no such variable".into(),
         });
     }
+    // logarithmic spacing when START > 0, else linear
+    let flag = format!("--freq {}", args.freq);
     let bad = |m: &str| CliError::Flag {
-        flag: format!("--freq {}", args.freq),
+        flag: flag.clone(),
         message: m.into(),
     };
-    let parts: Vec<&str> = args.freq.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad("expected START:STOP:COUNT"));
+    let linear = crate::flags::grid(&flag, &args.freq, crate::flags::Spacing::Linear)?;
+    let (a, b) = (linear[0], linear[linear.len() - 1]);
+    if b <= a {
+        return Err(bad("need STOP > START"));
     }
-    let (a, b): (f64, f64) = (
-        parts[0].parse().map_err(|_| bad("START"))?,
-        parts[1].parse().map_err(|_| bad("STOP"))?,
-    );
-    let n: usize = parts[2].parse().map_err(|_| bad("COUNT"))?;
-    if n < 2 || b <= a {
-        return Err(bad("need COUNT ≥ 2 and STOP > START"));
-    }
-    let freqs: Vec<f64> = (0..n)
-        .map(|i| {
-            let f = i as f64 / (n - 1) as f64;
-            if a > 0.0 {
-                (a.ln() + f * (b.ln() - a.ln())).exp()
-            } else {
-                a + f * (b - a)
-            }
-        })
-        .collect();
+    let freqs: Vec<f64> = if a > 0.0 {
+        crate::flags::grid(&flag, &args.freq, crate::flags::Spacing::Log)?
+    } else {
+        linear
+    };
     if args.at.as_deref().is_some_and(|x| x != "equilibrium") || args.at_time.is_some() {
         let flag = if args.at_time.is_some() {
             "--at-time"

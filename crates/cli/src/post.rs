@@ -105,10 +105,10 @@ pub struct SpectrumArgs {
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub segment: Option<String>,
     /// stft: overlap of consecutive segments as a fraction in [0, 1); default 0.5.
-    #[arg(long, value_name = "F", allow_hyphen_values = true)]
+    #[arg(long, value_name = "F", allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub overlap: Option<f64>,
     /// cwt: Morlet wavenumber ω0 (trade-off of frequency against time resolution); default 6.
-    #[arg(long, value_name = "W", allow_hyphen_values = true)]
+    #[arg(long, value_name = "W", allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub wavenumber: Option<f64>,
     /// cwt: analysed frequencies START:STOP:COUNT in Hz; default: from the cone of influence to fs/4, 100 values.
     #[arg(long, value_name = "START:STOP:COUNT", allow_hyphen_values = true)]
@@ -123,7 +123,7 @@ pub struct SpectrumArgs {
     #[arg(long, value_name = "K")]
     pub stride: Option<usize>,
     /// fft, stft: only bins up to this frequency (Hz) in the CSV and the plot.
-    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub max_freq: Option<f64>,
     /// Output file (.csv); default: standard output.
     #[arg(long)]
@@ -164,9 +164,22 @@ pub struct Series {
     pub names: Vec<String>,
     /// One column per name, aligned with `time`.
     pub columns: Vec<Vec<f64>>,
+    /// The SI unit of each column where the file says (a JSON result's `units`; CSV has none).
+    pub units: Vec<Option<String>>,
 }
 
 impl Series {
+    /// ` [unit]` of the column `name` when the file gave it, for plot labels.
+    pub fn unit_bracket(&self, name: &str) -> String {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .and_then(|i| self.units[i].clone())
+            .filter(|u| !u.is_empty() && u != "1")
+            .map(|u| format!(" [{u}]"))
+            .unwrap_or_default()
+    }
+
     /// The column `name`, or an error that lists the available ones.
     pub fn column(&self, name: &str) -> Result<&[f64], CliError> {
         match self.names.iter().position(|n| n == name) {
@@ -276,6 +289,7 @@ fn parse_csv(path: &str, text: &str) -> Result<Series, CliError> {
         path: path.to_string(),
         time,
         names: head[1..].to_vec(),
+        units: vec![None; columns.len()],
         columns,
     })
 }
@@ -345,11 +359,21 @@ fn parse_json(path: &str, text: &str) -> Result<Series, CliError> {
         names.push(n.clone());
         columns.push(c);
     }
+    let units = names
+        .iter()
+        .map(|n| {
+            root.get("units")
+                .and_then(|u| u.get(n))
+                .and_then(|u| u.as_str())
+                .map(str::to_string)
+        })
+        .collect();
     Ok(Series {
         path: path.to_string(),
         time,
         names,
         columns,
+        units,
     })
 }
 
@@ -730,30 +754,19 @@ fn not_for(flag: &str, method: SpectralMethod) -> CliError {
 
 /// `--freq START:STOP:COUNT` (Hz), spaced linearly or logarithmically.
 fn parse_freqs(spec: &str, scale: Scale) -> Result<Vec<f64>, CliError> {
-    let bad = |message: String| CliError::Flag {
-        flag: "--freq".into(),
-        message,
+    let spacing = match scale {
+        Scale::Linear => crate::flags::Spacing::Linear,
+        Scale::Log => crate::flags::Spacing::Log,
     };
-    let parts: Vec<&str> = spec.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad(format!("`{spec}`: expected START:STOP:COUNT (Hz)")));
+    let freqs = crate::flags::grid("--freq", spec, spacing)?;
+    let (a, b) = (freqs[0], freqs[freqs.len() - 1]);
+    if !(a > 0.0 && b > a) {
+        return Err(CliError::Flag {
+            flag: "--freq".into(),
+            message: format!("`{spec}`: expected 0 < START < STOP and COUNT >= 2"),
+        });
     }
-    let num = |s: &str| -> Result<f64, CliError> {
-        s.trim()
-            .parse::<f64>()
-            .map_err(|_| bad(format!("`{s}` is not a number (Hz)")))
-    };
-    let (a, b) = (num(parts[0])?, num(parts[1])?);
-    let count: usize = parts[2]
-        .trim()
-        .parse()
-        .map_err(|_| bad(format!("`{}` is not a count", parts[2])))?;
-    if !(a > 0.0 && b > a && a.is_finite() && b.is_finite()) || count < 2 {
-        return Err(bad(format!(
-            "`{spec}`: expected 0 < START < STOP and COUNT >= 2"
-        )));
-    }
-    Ok(spaced(a, b, count, scale))
+    Ok(freqs)
 }
 
 fn spaced(a: f64, b: f64, count: usize, scale: Scale) -> Vec<f64> {
@@ -971,7 +984,12 @@ pub fn spectrum_command(args: SpectrumArgs) -> Result<(), CliError> {
                     .vars
                     .iter()
                     .zip(&spectra)
-                    .map(|(n, s)| (format!("{n} amplitude"), s.amp.clone()))
+                    .map(|(n, s)| {
+                        (
+                            format!("{n} amplitude{}", series.unit_bracket(n)),
+                            s.amp.clone(),
+                        )
+                    })
                     .collect();
                 crate::plot::xy_plot(
                     plot,
@@ -1050,6 +1068,7 @@ pub fn spectrum_command(args: SpectrumArgs) -> Result<(), CliError> {
                     Scale::Linear,
                     colour,
                     "amplitude",
+                    None,
                 )?;
             }
         }
@@ -1126,11 +1145,16 @@ pub fn spectrum_command(args: SpectrumArgs) -> Result<(), CliError> {
             if let Some(plot) = &args.plot {
                 heat_map(
                     plot,
-                    &format!("Morlet CWT of {} (ω0 = {})", args.vars[0], fmt_g(w0)),
+                    &format!(
+                        "Morlet CWT of {} (ω0 = {}; shaded: cone of influence)",
+                        args.vars[0],
+                        fmt_g(w0)
+                    ),
                     &tf,
                     scale,
                     colour,
                     "|W| (amplitude)",
+                    Some(w0),
                 )?;
             }
         }
@@ -1243,7 +1267,11 @@ fn edges(c: &[f64]) -> Vec<f64> {
 
 /// Time × frequency heat map with a colour bar; frequency axis linear or
 /// logarithmic (drawn as log10 f with labels in Hz), colour linear or
-/// logarithmic (60 dB below the maximum).
+/// logarithmic (60 dB below the maximum). With `coi = Some(ω0)` (a Morlet
+/// CWT) the cone of influence is shaded: within the e-folding time
+/// `√2·s = √2·ω0/(2π f)` of either end of the record the transform feels the
+/// edge (Torrence & Compo 1998, §3g).
+#[allow(clippy::too_many_arguments)]
 fn heat_map(
     path: &Path,
     title: &str,
@@ -1251,15 +1279,22 @@ fn heat_map(
     freq_scale: Scale,
     colour: Scale,
     label: &str,
+    coi: Option<f64>,
 ) -> Result<(), CliError> {
     let size = (1100, 650);
     render!(
         path,
         size,
-        draw_heat(title, tf, freq_scale, colour, label, 300)
+        draw_heat(title, tf, freq_scale, colour, label, 300, coi)
     )
 }
 
+/// The cone of influence's half-width at frequency `f` for a Morlet wavelet of wavenumber `w0`.
+pub fn coi_time(f: f64, w0: f64) -> f64 {
+    std::f64::consts::SQRT_2 * w0 / (2.0 * std::f64::consts::PI * f)
+}
+
+#[allow(clippy::too_many_arguments)]
 fn draw_heat<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
@@ -1268,6 +1303,7 @@ fn draw_heat<DB: DrawingBackend>(
     colour: Scale,
     label: &str,
     max_columns: usize,
+    coi: Option<f64>,
 ) -> Result<(), String> {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
@@ -1349,36 +1385,68 @@ fn draw_heat<DB: DrawingBackend>(
             })
         }))
         .map_err(err)?;
-    let mut cb = ChartBuilder::on(&bar)
-        .margin(10)
-        .margin_top(40)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..1.0, c_lo..c_hi)
-        .map_err(err)?;
+    if let Some(w0) = coi {
+        let (ta, tb) = (tf.time[0], tf.time[tf.time.len() - 1]);
+        let shade = WHITE.mix(0.55).filled();
+        let mut left = Vec::new();
+        let mut right = Vec::new();
+        for (r, &i) in rows.iter().enumerate() {
+            let tau = coi_time(tf.freq[i], w0).min(tb - ta);
+            let (y_lo, y_hi) = (y_edges[r], y_edges[r + 1]);
+            chart
+                .draw_series([
+                    Rectangle::new([(t_edges[0], y_lo), (ta + tau, y_hi)], shade),
+                    Rectangle::new(
+                        [(tb - tau, y_lo), (t_edges[t_edges.len() - 1], y_hi)],
+                        shade,
+                    ),
+                ])
+                .map_err(err)?;
+            left.push((ta + tau, y_centres[r]));
+            right.push((tb - tau, y_centres[r]));
+        }
+        for line in [left, right] {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    line,
+                    WHITE.stroke_width(2),
+                )))
+                .map_err(err)?;
+        }
+    }
     let label_c = |v: &f64| match colour {
         Scale::Log => format!("{:.1e}", 10f64.powf(*v)),
         Scale::Linear => format!("{v:.2e}"),
     };
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc(label)
-        .y_label_formatter(&label_c)
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 14))
-        .draw()
-        .map_err(err)?;
-    let steps = 100;
-    cb.draw_series((0..steps).map(|i| {
-        let a = c_lo + (c_hi - c_lo) * i as f64 / steps as f64;
-        let b = c_lo + (c_hi - c_lo) * (i + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, a), (1.0, b)],
-            viridis((i as f64 + 0.5) / steps as f64).filled(),
-        )
-    }))
-    .map_err(err)?;
+    crate::plot::colour_bar(&bar, (c_lo, c_hi), label, &viridis, Some(&label_c))?;
     root.present().map_err(err)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shaded cone of influence is where the record's edge matters: for a
+    /// sine of amplitude 1 the zero padding halves |W| at the edge itself (half
+    /// the wavelet's Gaussian envelope is outside the record), and at the
+    /// cone's boundary, `√2 σ_t` in (σ_t = ω0/(2π f), the envelope's standard
+    /// deviation), the lost part is the Gaussian tail beyond √2 σ: |W| ≈
+    /// Φ(√2) ≈ 0.92 of the amplitude, 0.99 a further σ_t in.
+    #[test]
+    fn issue17_the_cone_of_influence_bounds_the_edge_effect() {
+        let (f, dt, w0) = (10.0, 1e-3, 6.0);
+        let x: Vec<f64> = (0..2000)
+            .map(|k| (2.0 * std::f64::consts::PI * f * k as f64 * dt).cos())
+            .collect();
+        let w = cwt(&x, dt, &[f], w0, &mut FftPlanner::new());
+        let at = |t: f64| w[0][(t / dt).round() as usize];
+        let coi = coi_time(f, w0);
+        let sigma = w0 / (2.0 * std::f64::consts::PI * f);
+        assert!((coi - std::f64::consts::SQRT_2 * sigma).abs() < 1e-15);
+        assert!((at(0.0) - 0.5).abs() < 0.1, "at the edge {}", at(0.0));
+        assert!((at(coi) - 0.92).abs() < 0.05, "at the cone {}", at(coi));
+        assert!(at(coi + sigma) > 0.97, "inside {}", at(coi + sigma));
+        assert!((at(1.0) - 1.0).abs() < 0.01, "mid-record {}", at(1.0));
+    }
 }

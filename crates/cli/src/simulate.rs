@@ -28,9 +28,9 @@ pub struct SimulateArgs {
     /// Override a parameter: NAME=VALUE (VALUE with units, e.g. spring.k="2 kN/m").
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub rtol: Option<f64>,
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::flags::finite)]
     pub atol: Option<f64>,
     /// given | equilibrium
     #[arg(long)]
@@ -41,9 +41,16 @@ pub struct SimulateArgs {
     /// Print solver statistics to standard error.
     #[arg(long)]
     pub stats: bool,
-    /// Plot the written variables to a .png or .svg file.
+    /// Plot the written variables to a .png or .svg file (8 panels a page; more pages as FILE-2.png, …).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Display units of the plot: UNIT for every variable of its dimension, VAR=UNIT for one
+    /// (comma separated: `bar,mm,kN` or `chamber.p=bar`).
+    #[arg(long, value_delimiter = ',')]
+    pub units: Vec<String>,
+    /// Variables to overlay in one panel of the plot (comma separated; repeatable).
+    #[arg(long = "plot-group", value_name = "A,B")]
+    pub plot_group: Vec<String>,
 }
 
 impl SimulateArgs {
@@ -62,6 +69,8 @@ impl SimulateArgs {
             solver: None,
             stats: false,
             plot: None,
+            units: Vec::new(),
+            plot_group: Vec::new(),
         }
     }
 }
@@ -224,6 +233,32 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
             });
         }
     }
+    let units = crate::display::UnitChoice::parse(&args.units)?;
+    let dim_of = |n: &str| {
+        dae.units
+            .get(n)
+            .copied()
+            .unwrap_or(kirchhoff_netlist::Dimension::NONE)
+    };
+    match &args.plot {
+        // the display units and groups are checked before the run, on the variables' names
+        Some(_) => {
+            let empty = vec![Vec::new(); setup.outputs.len()];
+            crate::plot::result_panels(&setup.outputs, &empty, &dim_of, &units, &args.plot_group)?;
+        }
+        None if !args.units.is_empty() || !args.plot_group.is_empty() => {
+            return Err(CliError::Flag {
+                flag: if args.units.is_empty() {
+                    "--plot-group"
+                } else {
+                    "--units"
+                }
+                .into(),
+                message: "shapes the plot: add --plot FILE.png or FILE.svg".into(),
+            });
+        }
+        None => {}
+    }
     let result = kirchhoff_sim::simulate(&dae, &setup)?;
     if args.stats {
         eprintln!("{}", result.stats);
@@ -249,13 +284,14 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
     }
     if let Some(plot) = &args.plot {
         crate::plot::register_font()?;
-        let cols: Vec<(String, Vec<f64>)> = result
-            .names
-            .iter()
-            .cloned()
-            .zip(result.columns.iter().cloned())
-            .collect();
-        crate::plot::time_plot(plot, &model.name, &result.time, &cols)?;
+        let panels = crate::plot::result_panels(
+            &result.names,
+            &result.columns,
+            &dim_of,
+            &units,
+            &args.plot_group,
+        )?;
+        crate::plot::time_plot(plot, &model.name, &result.time, &panels)?;
     }
     Ok(())
 }

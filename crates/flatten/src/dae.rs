@@ -37,7 +37,11 @@ pub struct StateInfo {
     pub name: String,
     pub dim: Dimension,
     pub differential: bool,
+    /// The start value with the parameters the model was flattened with.
     pub start: f64,
+    /// The start value as an expression of parameters (a number, or `init`'s
+    /// `=expression`), so that [`Dae::y0`] follows `--set` and sweep points.
+    pub start_expr: ExprId,
     pub nominal: f64,
 }
 
@@ -144,7 +148,8 @@ impl Dae {
                 dim: v.dim,
                 differential: true,
                 start: 0.0,
-                nominal: nominal_of(v.dim),
+                start_expr: inst.pool.zero(),
+                nominal: v.nominal.unwrap_or_else(|| nominal_of(v.dim)),
             });
         }
         let n_diff = states.len();
@@ -156,7 +161,8 @@ impl Dae {
                 dim: v.dim,
                 differential: false,
                 start: 0.0,
-                nominal: nominal_of(v.dim),
+                start_expr: inst.pool.zero(),
+                nominal: v.nominal.unwrap_or_else(|| nominal_of(v.dim)),
             });
         }
 
@@ -378,14 +384,18 @@ impl Dae {
         vars: &[crate::instantiate::VarInfo],
         red: &Reduced,
     ) -> Result<(), FlattenError> {
-        let mut given: Vec<Option<(f64, String)>> = vec![None; self.states.len()];
+        let mut given: Vec<Option<(f64, ExprId, String)>> = vec![None; self.states.len()];
         for (v, info) in vars.iter().enumerate() {
             let Some((value, path)) = &info.start else {
                 continue;
             };
             let v = v as u32;
+            let value_expr = match info.start_param {
+                Some(pid) => self.pool.param(pid),
+                None => self.pool.num(*value),
+            };
             if let Some(&i) = self.state_of_var.get(&v) {
-                given[i as usize] = Some((*value, path.clone()));
+                given[i as usize] = Some((*value, value_expr, path.clone()));
                 continue;
             }
             let e = self.variables[&info.name];
@@ -408,16 +418,30 @@ impl Dae {
                     "it is computed from other variables at every instant; give start values to states (see `kirchhoff check`)".into(),
                 ));
             }
-            match ys.as_slice() {
-                [k] if (*k as usize) < self.n_diff => {
+            // the solver-vector index of the one variable it is made of, if a differential state
+            // (a variable id is not a state index: compare through `state_of_var`)
+            let state = match ys.as_slice() {
+                [k] => self
+                    .state_of_var
+                    .get(k)
+                    .map(|&i| i as usize)
+                    .filter(|&i| i < self.n_diff),
+                _ => None,
+            };
+            match (ys.as_slice(), state) {
+                ([k], Some(i)) => {
                     // value = c·y_k + r, linear with a parameter-only coefficient
                     let Some((c, r)) = self.pool.linear_in(e, Leaf::Var(*k)) else {
                         return Err(reason("it depends nonlinearly on a state".into()));
                     };
                     let (cv, rv) = (self.eval_static(c), self.eval_static(r));
                     let x = (value - rv) / cv;
-                    let k = *k as usize;
-                    if let Some((prev, ppath)) = &given[k] {
+                    let x_expr = {
+                        let shifted = self.pool.sub(value_expr, r);
+                        self.pool.div(shifted, c)
+                    };
+                    let k = i;
+                    if let Some((prev, _, ppath)) = &given[k] {
                         if (prev - x).abs() > 1e-9 * (1.0 + prev.abs()) {
                             return Err(reason(format!(
                                 "it is rigidly tied to `{}`, whose start value ({ppath}) implies {}",
@@ -426,9 +450,9 @@ impl Dae {
                             )));
                         }
                     }
-                    given[k] = Some((x, path.clone()));
+                    given[k] = Some((x, x_expr, path.clone()));
                 }
-                [] => {
+                ([], _) => {
                     let fixed = self.eval_static(e);
                     if (fixed - value).abs() > 1e-9 * (1.0 + fixed.abs()) {
                         return Err(reason(format!(
@@ -436,12 +460,18 @@ impl Dae {
                         )));
                     }
                 }
+                ([_], None) => {
+                    return Err(reason(
+                        "it is tied to an algebraic unknown, not to a state".into(),
+                    ))
+                }
                 _ => return Err(reason("it is a combination of several states".into())),
             }
         }
         for (i, g) in given.into_iter().enumerate() {
-            if let Some((x, _)) = g {
+            if let Some((x, x_expr, _)) = g {
                 self.states[i].start = x;
+                self.states[i].start_expr = x_expr;
             }
         }
         for s in &mut self.states {
@@ -462,8 +492,23 @@ impl Dae {
     pub fn size(&self) -> usize {
         self.states.len()
     }
+    /// The start vector with the current parameters [`Dae::p`].
     pub fn y0(&self) -> Vec<f64> {
-        self.states.iter().map(|s| s.start).collect()
+        self.y0_with(&self.p)
+    }
+
+    /// The start vector with parameters `p` (a sweep point): start values given as
+    /// expressions of parameters follow them.
+    pub fn y0_with(&self, p: &[f64]) -> Vec<f64> {
+        self.states
+            .iter()
+            .map(|s| {
+                self.pool.eval(s.start_expr, &mut |l| match l {
+                    Leaf::Param(i) => p[i as usize],
+                    _ => 0.0,
+                })
+            })
+            .collect()
     }
     /// Registers needed by the evaluation functions.
     pub fn scratch_len(&self) -> usize {
@@ -688,6 +733,17 @@ impl Dae {
             name: &name,
         };
         pr.print(self.relations[k])
+    }
+
+    /// The raw (instantiated) equations, `(origin, residual)`, in the order
+    /// [`Dae::printed_raw`] prints them.
+    pub fn raw_equations(&self) -> &[(String, ExprId)] {
+        &self.raw_equations
+    }
+
+    /// The name of every instantiated variable, by variable id.
+    pub fn raw_var_names(&self) -> &[String] {
+        &self.raw_var_names
     }
 
     /// The raw (instantiated) equations as the components and connections

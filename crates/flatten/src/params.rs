@@ -36,6 +36,10 @@ pub struct ParamTable {
     /// parameter expression: its value is fixed when the model is flattened,
     /// and an override of it is refused ([`FlattenError::StructuralOverride`]).
     pub structural: Vec<bool>,
+    /// The physical domain of each parameter (a mass > 0), from its
+    /// component's declaration; checked by [`ParamTable::evaluate`], so at
+    /// load, on every `--set` and at every sweep point.
+    pub bounds: Vec<kirchhoff_netlist::Bounds>,
 }
 
 impl ParamTable {
@@ -48,6 +52,7 @@ impl ParamTable {
         self.discrete.push(false);
         self.dims.push(None);
         self.structural.push(false);
+        self.bounds.push(kirchhoff_netlist::Bounds::ANY);
         id
     }
 
@@ -98,10 +103,17 @@ impl ParamTable {
     /// parameter is refused, its new value would reach only the equations
     /// that keep it symbolic.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), FlattenError> {
+        self.set_from(name, value, &format!("--set {name}"))
+    }
+
+    /// [`ParamTable::set`], with `flag` naming where the value was given
+    /// (`--set m`, `--param m`): messages about the value then name it.
+    pub fn set_from(&mut self, name: &str, value: f64, flag: &str) -> Result<(), FlattenError> {
         match self.by_name.get(name) {
             Some(&i) => {
-                self.check_overridable(&format!("--set {name}"), name)?;
+                self.check_overridable(flag, name)?;
                 self.sources[i as usize] = ParamSource::Value(value);
+                self.paths[i as usize] = flag.to_string();
                 Ok(())
             }
             None => Err(FlattenError::UnknownOverride {
@@ -135,7 +147,39 @@ impl ParamTable {
                 ),
             });
         }
+        for (i, b) in self.bounds.iter().enumerate() {
+            if !b.contains(values[i]) {
+                return Err(self.out_of_domain(i, values[i]));
+            }
+        }
         Ok(values)
+    }
+
+    /// A parameter's value outside its domain: where it was written and,
+    /// for an expression, what it was computed from.
+    fn out_of_domain(&self, i: usize, value: f64) -> FlattenError {
+        let from = match &self.sources[i] {
+            ParamSource::Expr(e) => {
+                let given: Vec<String> = e
+                    .idents()
+                    .iter()
+                    .filter_map(|n| self.by_name.get(n).map(|&j| (n, j as usize)))
+                    .map(|(n, j)| format!("{n} from {}", self.paths[j]))
+                    .collect();
+                if given.is_empty() {
+                    format!(" (`={e}`)")
+                } else {
+                    format!(" (`={e}`; {})", given.join(", "))
+                }
+            }
+            _ => String::new(),
+        };
+        FlattenError::OutOfDomain {
+            path: format!("{}{from}", self.paths[i]),
+            name: self.names[i].clone(),
+            value,
+            bounds: self.bounds[i].to_string(),
+        }
     }
 
     /// The value of parameter `i` if it evaluates to a finite number, `memo`
@@ -300,6 +344,43 @@ mod tests {
         assert!(matches!(
             t.set("a", 2.0),
             Err(FlattenError::StructuralOverride { .. })
+        ));
+    }
+
+    /// Issue 18 item 3: a value outside a parameter's physical domain is refused
+    /// at load, on `--set` and at a sweep point, naming where it came from.
+    #[test]
+    fn issue18_out_of_domain_values_are_refused_with_their_source() {
+        let json = r#"{"format": "kirchhoff/1", "parameters": {"m_nom": "2 kg"},
+          "components": {
+            "wall": {"type": "translational.Fixed"},
+            "spring": {"type": "translational.Spring", "params": {"k": "1 kN/m"}},
+            "mass": {"type": "translational.Mass", "params": {"m": "=m_nom"}}},
+          "connections": [["wall.flange", "spring.a"], ["spring.b", "mass.a"]]}"#;
+        let mut dae = flatten(json);
+        // through the expression that reads it
+        let e = dae.set_params(&[("m_nom".into(), -1.0)]).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.starts_with("components.mass.params.m (`=m_nom`; m_nom from --set m_nom):"),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("mass.m = -1 is outside its physical domain: it must be > 0"),
+            "{msg}"
+        );
+        // zero is outside an exclusive bound too; a positive value is fine
+        let mut t = dae.params.clone();
+        t.set_from("mass.m", 0.0, "--param mass.m = 0").unwrap();
+        let e = t.evaluate().unwrap_err();
+        assert_eq!(e.path().as_deref(), Some("--param mass.m = 0"));
+        dae.set_params(&[("m_nom".into(), 3.0)]).unwrap();
+        // at load: the same check
+        let bad = json.replace("\"m_nom\": \"2 kg\"", "\"m_nom\": \"-2 kg\"");
+        let m = kirchhoff_netlist::load_str(&bad, std::path::Path::new("test.json")).unwrap();
+        assert!(matches!(
+            crate::flatten(&m),
+            Err(FlattenError::OutOfDomain { .. })
         ));
     }
 }

@@ -54,6 +54,9 @@ pub struct SimRequest {
     pub initial: Option<InitialMode>,
 }
 
+/// The most values a simulation result may hold (2 GB of f64).
+const MAX_RESULT_VALUES: f64 = 2.5e8;
+
 /// The settings of one run, every default applied and checked against the model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimOptions {
@@ -198,6 +201,20 @@ impl SimRequest {
                 .map(|(n, _)| n.clone())
                 .collect(),
         };
+        // the grid's rows hold every state (the solver's record) and every output column;
+        // a result that would not fit in memory is refused before the run (issue 18.12)
+        let rows = t_end / output_interval + 1.0;
+        let per_row = (outputs.len().max(dae.size()) + 1) as f64;
+        if rows * per_row > MAX_RESULT_VALUES {
+            return Err(setting(
+                given(Setting::OutputInterval),
+                format!(
+                    "{output_interval:e} s over {t_end:e} s makes {rows:.3e} output rows of {per_row} \
+                     values, {:.1} GB of memory; at most {MAX_RESULT_VALUES:e} values: choose a longer interval",
+                    rows * per_row * 8.0 / 1e9
+                ),
+            ));
+        }
         let initial = self.initial.unwrap_or_else(|| model.initial.value.into());
         Ok(SimOptions {
             t_end,

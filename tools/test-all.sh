@@ -18,6 +18,10 @@ python_only=false
 if ! $python_only; then
   cargo test --workspace
 fi
+# python/tests compare the package's results with the CLI's: the debug build of this
+# checkout (`cargo test` has built it already; a no-op then)
+cargo build --quiet --bin kirchhoff
+export KIRCHHOFF_BIN="$PWD/target/debug/kirchhoff"
 
 PYTHON="${PYTHON:-python3}"
 if [[ ! -x .venv/bin/python ]]; then

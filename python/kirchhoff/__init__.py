@@ -277,8 +277,12 @@ class Model:
         return self._m.source
 
     def check(self) -> Dict[str, Any]:
-        """The counts of ``kirchhoff check --json``: states, algebraics, equations,
-        components, events, aliases eliminated, raw equations, Jacobian nonzeros."""
+        """What ``kirchhoff check --json`` reports: the counts (states, algebraics,
+        equations, components, events, aliases eliminated, raw equations, Jacobian
+        nonzeros) and ``user_components``, the instances of the model's own component
+        definitions. Like the CLI it checks the whole file: declared outputs and, when the
+        model has ``experiment.t_end``, the experiment (a :class:`SettingError` or
+        :class:`NetlistError` otherwise)."""
         return self._m.check()
 
     def equations(self, raw: bool = False) -> str:
@@ -501,6 +505,9 @@ class Model:
 
 
 def library() -> List[Dict[str, Any]]:
-    """The component library: one dict per component type (type, summary, ports, params,
-    variables), as ``kirchhoff library --json``."""
-    return _native.library()
+    """The component library: one dict per component type (type, summary, source and file
+    of its definition, ports, params with SI defaults, units, kinds and domains,
+    variables), exactly as ``kirchhoff library --json`` lists it."""
+    import json
+
+    return json.loads(_native.library())

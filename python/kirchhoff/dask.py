@@ -68,17 +68,46 @@ class Job:
     """Tasks submitted to a cluster: ``futures`` in order, ``result()`` gathers them into
     the DataFrame (waiting as long as it takes; a lost worker's tasks run again)."""
 
-    def __init__(self, client, futures, finish):
+    # how many times a task whose result the cluster lost (and forgot) is submitted again
+    RESUBMISSIONS = 3
+
+    def __init__(self, client, model, tasks, finish):
         self.client = client
-        self.futures = futures
+        self._model = model
+        self._tasks = tasks  # (function, arguments after the model) per future
         self._finish = finish
+        remote = client.scatter(model, broadcast=True)
+        self.futures = [client.submit(f, remote, *args, pure=True) for f, args in tasks]
 
     def done(self) -> int:
         """How many tasks have finished."""
         return sum(f.done() for f in self.futures)
 
     def result(self):
+        """The gathered result. The scheduler recomputes what a lost worker held, but a
+        gather that meets the dead worker can see those tasks cancelled instead (Dask's
+        "Couldn't gather keys ... forgotten"); such tasks are pure and are submitted again
+        (with a fresh copy of the model), so a lost worker never loses part of a study."""
+        from distributed import wait
+        from distributed.client import FutureCancelledError
+
+        for _ in range(self.RESUBMISSIONS):
+            wait(self.futures)
+            try:
+                return self._finish(self.client.gather(self.futures))
+            except FutureCancelledError:
+                pass
+            self._resubmit_cancelled()
         return self._finish(self.client.gather(self.futures))
+
+    def _resubmit_cancelled(self):
+        lost = [i for i, f in enumerate(self.futures) if f.cancelled()]
+        if not lost:
+            return
+        remote = self.client.scatter(self._model, broadcast=True, hash=False)
+        for i in lost:
+            f, args = self._tasks[i]
+            self.futures[i] = self.client.submit(f, remote, *args, pure=False)
 
 
 def submit(
@@ -99,16 +128,12 @@ def submit(
         raise SettingError("params: one or two swept parameters expected")
     first = [float(v) for v in params[names[0]]]
     set = None if set is None else dict(set)
-    remote = client.scatter(model, broadcast=True)
     if len(names) == 1:
         batches = [None]
     else:
         batches = _batches([float(v) for v in params[names[1]]], batch_size, client)
-    futures = [
-        client.submit(_lines, remote, names, first, batch, set, from_time, max_freq, pure=True)
-        for batch in batches
-    ]
-    return Job(client, futures, lambda parts: _frame(_concat(parts, names), names, _sweep_frame))
+    tasks = [(_lines, (names, first, batch, set, from_time, max_freq)) for batch in batches]
+    return Job(client, model, tasks, lambda parts: _frame(_concat(parts, names), names, _sweep_frame))
 
 
 def sweep(
@@ -141,13 +166,12 @@ def points(
 
     names, rows = _design_rows(design)
     set = None if set is None else dict(set)
-    remote = client.scatter(model, broadcast=True)
-    futures = [
-        client.submit(_points, remote, names, batch, set, from_time, max_freq, pure=True)
+    tasks = [
+        (_points, (names, batch, set, from_time, max_freq))
         for batch in _batches(rows, batch_size, client)
     ]
-    parts = client.gather(futures)
-    return _points_frame(_concat_points(parts), design, names)
+    job = Job(client, model, tasks, lambda parts: _points_frame(_concat_points(parts), design, names))
+    return job.result()
 
 
 def _concat_points(parts):

@@ -17,49 +17,13 @@ mod errors;
 mod model;
 
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
 
-/// The component library: one dict per type (`type`, `summary`, `ports`, `params`,
-/// `variables`), as `kirchhoff library --json` lists it.
+/// The built-in component library as the JSON text of `kirchhoff library --json` (the
+/// package parses it: one dict per type, the same as the CLI's).
 #[pyfunction]
-fn library(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
-    let out = PyList::empty(py);
-    for c in kirchhoff_components::registry() {
-        let s = c.spec();
-        let d = PyDict::new(py);
-        d.set_item("type", s.type_name)?;
-        d.set_item("summary", s.summary)?;
-        let ports = PyList::empty(py);
-        for p in s.ports {
-            let e = PyDict::new(py);
-            e.set_item("name", p.name)?;
-            e.set_item("domain", p.domain.name())?;
-            e.set_item("optional", p.optional)?;
-            ports.append(e)?;
-        }
-        d.set_item("ports", ports)?;
-        let params = PyList::empty(py);
-        for p in s.params {
-            let e = PyDict::new(py);
-            e.set_item("name", p.name)?;
-            e.set_item("unit", p.dim.to_string())?;
-            e.set_item("default", format!("{:?}", p.default))?;
-            e.set_item("doc", p.doc)?;
-            params.append(e)?;
-        }
-        d.set_item("params", params)?;
-        let vars = PyList::empty(py);
-        for v in s.vars {
-            let e = PyDict::new(py);
-            e.set_item("name", v.name)?;
-            e.set_item("unit", v.dim.to_string())?;
-            e.set_item("state", v.state)?;
-            vars.append(e)?;
-        }
-        d.set_item("variables", vars)?;
-        out.append(d)?;
-    }
-    Ok(out)
+fn library() -> String {
+    let lib = kirchhoff_components::Library::builtin();
+    serde_json::Value::Array(kirchhoff_sim::library_json(lib)).to_string()
 }
 
 #[pymodule]

@@ -302,25 +302,29 @@ impl Model {
 
     /// The counts `kirchhoff check --json` reports.
     fn check<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let run = || -> KhResult<()> {
-            if let Some(outs) = &self.model.outputs {
-                kirchhoff_sim::check_output_names(&self.dae, outs)?;
-            }
-            Ok(())
-        };
-        run().map_err(|e| e.into_pyerr(py))?;
-        let i = &self.dae.info;
+        let r = kirchhoff_sim::check(&self.model, &self.dae)
+            .map_err(|e| PyKhError::from(e).into_pyerr(py))?;
         let d = PyDict::new(py);
         d.set_item("ok", true)?;
-        d.set_item("states", i.states)?;
-        d.set_item("algebraics", i.algebraics)?;
-        d.set_item("equations", i.equations)?;
-        d.set_item("index", 1)?;
-        d.set_item("components", i.components)?;
-        d.set_item("events", i.events)?;
-        d.set_item("aliases_eliminated", i.aliases_eliminated)?;
-        d.set_item("raw_equations", i.raw_equations)?;
-        d.set_item("jacobian_nonzeros", i.jacobian_nonzeros)?;
+        d.set_item("states", r.states)?;
+        d.set_item("algebraics", r.algebraics)?;
+        d.set_item("equations", r.equations)?;
+        d.set_item("index", r.index)?;
+        d.set_item("components", r.components)?;
+        d.set_item("events", r.events)?;
+        d.set_item("aliases_eliminated", r.aliases_eliminated)?;
+        d.set_item("raw_equations", r.raw_equations)?;
+        d.set_item("jacobian_nonzeros", r.jacobian_nonzeros)?;
+        let users = PyList::empty(py);
+        for u in &r.user_components {
+            let c = PyDict::new(py);
+            c.set_item("name", &u.name)?;
+            c.set_item("type", &u.type_name)?;
+            c.set_item("definition", &u.definition)?;
+            c.set_item("equations", u.equations)?;
+            users.append(c)?;
+        }
+        d.set_item("user_components", users)?;
         Ok(d)
     }
 

@@ -64,6 +64,13 @@ class Cluster:
         self.client = distributed.Client(self.address, timeout=60)
         self.client.wait_for_workers(n, timeout=120)
 
+    def worker_address(self, name: str) -> str:
+        """The address of the worker started with ``--name name``."""
+        for address, info in self.client.scheduler_info()["workers"].items():
+            if info.get("name") == name:
+                return address
+        raise LookupError(f"no worker named {name}")
+
     def close(self):
         try:
             self.client.close(timeout=10)
@@ -103,21 +110,25 @@ def test_issue15_stability_map_on_the_cluster_equals_the_local_sweep(cluster):
 
 
 def test_issue15_a_worker_killed_mid_sweep_changes_nothing(cluster):
-    """Each point starts Newton from its own 20 ms transient (`from_time`), so a task takes
-    long enough to kill a worker while the map is half done; its tasks run again on the
-    other worker and the DataFrame is the same, complete, as the local one."""
+    """A worker killed while it holds part of a sweep (results it computed, tasks it is
+    running or is about to run) loses them all; the scheduler runs those tasks again on the
+    other worker and the DataFrame is the same, complete, as the local one. The kill does
+    not race the tasks: whatever w0 holds when it dies must be recomputed."""
     m = kh.Model.load(HOFFMANN)
     grid = {"mu": np.linspace(0.0, 0.6, 6), "c": np.linspace(0.0, 5.0, 8)}
     job = khdask.submit(m, grid, client=cluster.client, from_time=0.02, batch_size=1)
     deadline = time.monotonic() + 300
     while job.done() == 0:
         assert time.monotonic() < deadline, "no task finished in 300 s"
-        time.sleep(0.05)
-    assert job.done() < len(job.futures), "the sweep finished before a worker could be killed"
+        time.sleep(0.01)
+    victim = cluster.worker_address("w0")
+    held = {k for k, where in cluster.client.who_has(job.futures).items() if victim in where}
+    running = set(cluster.client.processing().get(victim, []))
     cluster.workers[0].kill()
     cluster.workers[0].wait(timeout=30)
     remote = job.result()
     local = m.sweep(grid, from_time=0.02)
+    assert held | running, "w0 held no part of the sweep when it was killed"
     assert len(remote) == len(local) == 6 * 8 * 2
     pd.testing.assert_frame_equal(remote, local, check_exact=True)
 

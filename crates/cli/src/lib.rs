@@ -323,28 +323,19 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Check { model, json } => {
             let (m, dae) = load(&model)?;
-            if let Some(outs) = &m.outputs {
-                kirchhoff_sim::check_output_names(&dae, outs)?;
-            }
-            // the whole file is checked: an experiment that `simulate` would refuse is an
-            // error here too (a model without t_end is complete: simulate then asks for --t-end)
-            if m.experiment.t_end.is_some() {
-                simulate::setup(&m, &dae, &simulate::SimulateArgs::for_model(&model))?;
-            }
-            let i = &dae.info;
+            let report = kirchhoff_sim::check(&m, &dae)?;
             if json {
-                let report = serde_json::json!({
-                    "ok": true, "states": i.states, "algebraics": i.algebraics, "equations": i.equations,
-                    "index": 1, "components": i.components, "events": i.events,
-                    "aliases_eliminated": i.aliases_eliminated, "raw_equations": i.raw_equations,
-                    "jacobian_nonzeros": i.jacobian_nonzeros,
-                    "user_components": user_components(&m),
-                });
-                println!("{report}");
+                let mut value = serde_json::Map::new();
+                value.insert("ok".into(), true.into());
+                if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(&report) {
+                    value.extend(fields);
+                }
+                println!("{}", serde_json::Value::Object(value));
             } else {
+                let r = &report;
                 println!(
-                    "{}: ok — {} components; {} raw equations, {} aliases eliminated; {} states, {} algebraic unknowns, index 1; {} event conditions",
-                    m.name, i.components, i.raw_equations, i.aliases_eliminated, i.states, i.algebraics, i.events
+                    "{}: ok — {} components; {} raw equations, {} aliases eliminated; {} states, {} algebraic unknowns, index {}; {} event conditions",
+                    m.name, r.components, r.raw_equations, r.aliases_eliminated, r.states, r.algebraics, r.index, r.events
                 );
             }
             Ok(())
@@ -385,19 +376,4 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             json,
         } => linear::modes_command(&model, at, at_time, from_time, &set, max_freq, json),
     }
-}
-
-/// The instances of the model's own component definitions, for `check --json`:
-/// instance, type and the definition's location.
-fn user_components(m: &Model) -> Vec<serde_json::Value> {
-    m.components
-        .values()
-        .filter_map(|c| {
-            let d = m.definitions.get(&c.type_name.value)?;
-            Some(serde_json::json!({
-                "name": c.name, "type": d.type_name, "definition": d.path,
-                "equations": d.equations.len(),
-            }))
-        })
-        .collect()
 }

@@ -16,6 +16,7 @@
 //!
 //! * [`sweep`]: modes over one or two swept parameters, each point's equilibrium found by
 //!   continuation or from its own transient's state;
+//! * [`check`]: what `simulate` would refuse, found without running, and the system's size;
 //! * [`equations_text`]: the flattened and simplified equations as text.
 //!
 //! No argument parsing and no printing live here.
@@ -23,7 +24,9 @@
 // on the way out, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
+mod check;
 mod error;
+mod library;
 mod options;
 mod point;
 mod run;
@@ -35,7 +38,9 @@ use std::path::Path;
 use kirchhoff_flatten::Dae;
 use kirchhoff_netlist::Model;
 
+pub use check::{check, CheckReport, UserComponent};
 pub use error::{Origin, Setting, SimError};
+pub use library::{component_json, library_json};
 pub use options::{
     check_output_names, resolve_overrides, InitialMode, ParamValue, SimOptions, SimRequest, Solver,
 };

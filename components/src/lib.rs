@@ -29,6 +29,6 @@ pub use definition::{to_symbolic, DefinedComponent, DefinitionError, Library, Lo
 pub use kirchhoff_netlist::units::Dimension;
 pub use registry::{lookup, registry};
 pub use scope::{
-    DiscreteAllocator, Equation, Ex, Operand, PortVars, Reinit, Scope, Update, VarAllocator,
+    DiscreteAllocator, Equation, Ex, Guard, Operand, PortVars, Reinit, Scope, Update, VarAllocator,
 };
 pub use spec::*;

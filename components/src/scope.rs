@@ -226,6 +226,17 @@ pub struct Reinit {
     pub value: ExprId,
 }
 
+/// A physical limit of the component's variables: `value` must stay ≥ 0 during a run (a
+/// liquid volume, an absolute pressure). A run that crosses it stops with a numerical
+/// failure (exit 3) naming the component and `quantity`, instead of going on with
+/// impossible values (Modelica's `assert`).
+#[derive(Clone, Debug)]
+pub struct Guard {
+    pub value: ExprId,
+    /// What `value` is, in words with its formula: `absolute pressure p + p_atm`.
+    pub quantity: String,
+}
+
 /// One equation `residual = 0`, with the component that wrote it.
 #[derive(Clone, Copy, Debug)]
 pub struct Equation {
@@ -248,6 +259,7 @@ pub struct Scope<'a> {
     equations: Vec<Equation>,
     updates: Vec<Update>,
     reinits: Vec<Reinit>,
+    guards: Vec<Guard>,
 }
 
 impl<'a> Scope<'a> {
@@ -273,6 +285,7 @@ impl<'a> Scope<'a> {
             equations: Vec::new(),
             updates: Vec::new(),
             reinits: Vec::new(),
+            guards: Vec::new(),
         }
     }
 
@@ -354,8 +367,17 @@ impl<'a> Scope<'a> {
         self.equations
     }
 
-    pub fn into_parts(self) -> (Vec<Equation>, Vec<Update>, Vec<Reinit>) {
-        (self.equations, self.updates, self.reinits)
+    pub fn into_parts(self) -> (Vec<Equation>, Vec<Update>, Vec<Reinit>, Vec<Guard>) {
+        (self.equations, self.updates, self.reinits, self.guards)
+    }
+
+    /// A physical limit: `value` (an expression of the component's variables and
+    /// parameters) must stay ≥ 0 while the model runs; see [`Guard`].
+    pub fn guard_nonnegative(&mut self, value: Ex<'a>, quantity: impl Into<String>) {
+        self.guards.push(Guard {
+            value: value.id,
+            quantity: quantity.into(),
+        });
     }
 
     /// `when cond then reinit(target, value)`: `target` must be a variable

@@ -189,6 +189,14 @@ impl From<SimError> for PyKhError {
                 partial: Some(partial),
                 ..PyKhError::new(Kind::Numerical, message)
             },
+            SimError::PhysicalLimit {
+                partial, component, ..
+            } => PyKhError {
+                time,
+                partial: Some(partial),
+                component: Some(component),
+                ..PyKhError::new(Kind::Numerical, message)
+            },
             SimError::Interrupted { partial, .. } => PyKhError {
                 time,
                 partial: Some(partial),

@@ -21,8 +21,10 @@ fn expect(args: &[&str], code: i32, fragments: &[&str]) -> Run {
             "kirchhoff {args:?}: the message does not start with `error: `:\n{}",
             run.stderr
         );
+        // a run that fails after computing rows prints them, and says so (issue 18.14)
+        let partial = code == 3 && run.stderr.contains("(a partial result)");
         assert!(
-            run.stdout.is_empty(),
+            run.stdout.is_empty() || partial && run.stdout.starts_with("time,"),
             "kirchhoff {args:?}: a failing run printed results:\n{}",
             run.stdout
         );
@@ -1665,8 +1667,58 @@ fn numerical_no_equilibrium_initial() {
     );
 }
 
+/// A closed volume drained below zero absolute pressure (`SimError::PhysicalLimit`).
+#[test]
+fn physical_limit() {
+    expect(
+        &["simulate", "tests/fixtures/catalogue/drained_volume.json"],
+        3,
+        &[
+            "numerical failure at t = 0.00067",
+            "the model left its physical domain: vol: absolute pressure p + p_atm",
+            "(a partial result)",
+        ],
+    );
+}
+
+/// An output naming a file the model reads (issue 18.6).
+#[test]
+fn overwrite_input() {
+    expect(
+        &[
+            "simulate",
+            "tests/fixtures/catalogue/extends_variant.json",
+            "--out",
+            "tests/fixtures/catalogue/drained_volume.json",
+        ],
+        1,
+        &[
+            "--out: refusing to overwrite",
+            "drained_volume.json`, a file the model reads",
+        ],
+    );
+}
+
+/// A variable listed twice in `--vars` (issue 18.18).
+#[test]
+fn duplicate_output() {
+    expect(
+        &[
+            "simulate",
+            "tests/fixtures/catalogue/drained_volume.json",
+            "--vars",
+            "vol.p,vol.p",
+        ],
+        1,
+        &["--vars: `vol.p` is listed twice; each variable is one column"],
+    );
+}
+
 /// Every entry id of this file, in docs/errors.md order.
 const ENTRIES: &[&str] = &[
+    "physical_limit",
+    "overwrite_input",
+    "duplicate_output",
     "number_out_of_range",
     "table_times_decreasing",
     "check_experiment",
@@ -2018,6 +2070,8 @@ fn every_catalogue_fixture_has_an_entry() {
         "negative_mass.json",
         "negative_viscosity.json",
         "zero_volume.json",
+        "drained_volume.json",
+        "extends_variant.json",
     ];
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/catalogue");
     let mut orphans = Vec::new();

@@ -485,7 +485,9 @@ fn seal_rolls_the_piston_back_by_slip_force_over_stiffness() {
 fn orifice_steady_flow_is_cd_a_sqrt_2dp_over_rho() {
     // a constant flow forced through a 0.5 mm² orifice into a tank, both ways: at steady state the
     // pressure drop satisfies q = cd·A·sqrt(2|Δp|/ρ) (Δp ≈ 7.9 bar ≫ dp_transition = 1 kPa, where the
-    // regularisation changes q by (dp_t/Δp)²/4 = 4e-7)
+    // regularisation changes q by (dp_t/Δp)²/4 = 4e-7). The tank is at 10 bar, so that drawing
+    // the flow back out leaves the volume at 2.1 bar: sucked below zero absolute pressure the
+    // liquid would cavitate, and the run stops (issue 18.4)
     for q in [1.2e-5, -1.2e-5] {
         let json = format!(
             r#"{{ "format": "kirchhoff/1", "name": "orifice", {FLUID},
@@ -493,7 +495,7 @@ fn orifice_steady_flow_is_cd_a_sqrt_2dp_over_rho() {
             "pump": {{ "type": "hydraulic.FlowSource", "params": {{ "q": {q:e} }} }},
             "v":    {{ "type": "hydraulic.Volume", "params": {{ "V": "1 cm^3" }} }},
             "o":    {{ "type": "hydraulic.Orifice", "params": {{ "area": "0.5 mm^2", "cd": 0.62 }} }},
-            "tank": {{ "type": "hydraulic.Tank" }}
+            "tank": {{ "type": "hydraulic.Tank", "params": {{ "p": "10 bar" }} }}
           }},
           "connections": [["pump.port", "v.port", "o.a"], ["o.b", "tank.port"]]
         }}"#

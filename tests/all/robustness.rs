@@ -105,38 +105,97 @@ fn a_state_that_blows_up_exits_3_with_the_time_and_the_states() {
             "{solver}: {e}"
         );
         assert!(number_after(e, "mass.x = ").abs() > 1e100, "{solver}: {e}");
+        // the rows before the failure are printed (issue 18.14), none after it
+        let (_, cols) = columns(&run.stdout);
         assert!(
-            run.stdout.is_empty(),
-            "{solver}: a failed run printed results:\n{}",
-            run.stdout
+            cols[0].iter().all(|&row_t| row_t <= t),
+            "{solver}: {:?}",
+            cols[0]
         );
+        assert!(e.contains("(a partial result)"), "{solver}: {e}");
     }
 }
 
 // ------------------------------------------------------- (b) no NaN in outputs
 
-/// The failing runs write no result file, whatever its kind.
+/// Issue 18.14: a failed run keeps what it computed. The rows up to the failure go to
+/// `--out` like a complete result, marked partial (a `partial` object in JSON, a
+/// `result.csv.partial` note beside a CSV, so the CSV itself stays readable by any tool), and
+/// standard error says so; the exit status stays 3. A later complete run removes the note.
 #[test]
-fn a_failed_run_writes_no_file() {
-    let dir = scratch("failed_run_writes_no_file");
-    for (name, code) in [("blow_up.json", 3), ("nan_output.json", 3)] {
+fn issue18_14_a_failed_run_keeps_its_rows_marked_partial() {
+    let dir = scratch("failed_run_keeps_rows");
+    for name in ["blow_up.json", "nan_output.json"] {
         for ext in ["csv", "json"] {
             let out = dir.join(format!("result.{ext}"));
+            let note = dir.join(format!("result.{ext}.partial"));
             let run = kirchhoff(&["simulate", &model(name), "--out", out.to_str().unwrap()]);
-            assert_eq!(run.code, code, "{name} --out .{ext}: {}", run.stderr);
+            assert_eq!(run.code, 3, "{name} --out .{ext}: {}", run.stderr);
             assert!(
-                !out.exists(),
-                "{name}: a failed run wrote {}",
-                out.display()
+                run.stderr.contains("partial result"),
+                "{name}: {}",
+                run.stderr
             );
+            let text = std::fs::read_to_string(&out).expect("the partial result was written");
+            if ext == "csv" {
+                no_non_finite(&text, name);
+                let note = std::fs::read_to_string(&note).expect("a CSV gets its partial note");
+                assert!(note.contains("the run stopped at t ="), "{note}");
+                let (_, cols) = columns(&text);
+                assert!(
+                    !cols[0].is_empty(),
+                    "{name}: rows before the failure are kept"
+                );
+            } else {
+                assert!(!note.exists(), "JSON carries the mark itself");
+                let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+                let t = v["partial"]["t_reached"]
+                    .as_f64()
+                    .expect("partial.t_reached");
+                assert!(t > 0.0 && t < 1.0, "{name}: t_reached {t}");
+            }
         }
     }
-    assert!(files_in(&dir).is_empty(), "{:?}", files_in(&dir));
+    // the rows before the NaN are the analytic sqrt(0.005 − t), the last one at 5 ms
+    let out = dir.join("result.csv");
+    let run = kirchhoff(&[
+        "simulate",
+        &model("nan_output.json"),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(run.code, 3);
+    let (h, cols) = columns(&std::fs::read_to_string(&out).unwrap());
+    let probe = h.iter().position(|n| n == "probe.y").unwrap();
+    let last = *cols[0].last().unwrap();
+    assert!((last - 0.005).abs() < 1e-12, "last row at 5 ms, got {last}");
+    for (t, y) in cols[0].iter().zip(&cols[probe]) {
+        assert!((y - (0.005 - t).sqrt()).abs() < 1e-12, "t = {t}: {y}");
+    }
+    // a complete run over the same file takes the note away
+    let run = kirchhoff(&[
+        "simulate",
+        &model("nan_output.json"),
+        "--t-end",
+        "0.004",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    assert!(
+        !dir.join("result.csv.partial").exists(),
+        "the stale note was removed"
+    );
+    let left: Vec<String> = files_in(&dir)
+        .into_iter()
+        .filter(|f| f.contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
 }
 
 /// `probe.y = sqrt(0.005 − t)` becomes NaN after 5 ms while the states stay
 /// finite: the run stops at the first output row with NaN, names it, and
-/// prints no CSV at all.
+/// prints the finite rows before it (issue 18.14), none with NaN.
 #[test]
 fn an_output_that_becomes_nan_stops_the_run_and_reaches_no_output() {
     let run = kirchhoff(&["simulate", &model("nan_output.json")]);
@@ -151,7 +210,8 @@ fn an_output_that_becomes_nan_stops_the_run_and_reaches_no_output() {
         "{}",
         run.stderr
     );
-    assert!(run.stdout.is_empty(), "printed:\n{}", run.stdout);
+    let (_, cols) = columns(&run.stdout);
+    assert_eq!(cols[0].len(), 6, "rows at 0..=5 ms:\n{}", run.stdout);
     no_non_finite(&run.stdout, "standard output");
 }
 

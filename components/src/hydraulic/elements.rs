@@ -202,6 +202,23 @@ impl Component for FlowSource {
 // ---------------------------------------------------------------------------
 // capacitance, resistances, inertance
 
+/// The physical limit of a liquid's pressure: the absolute pressure `p + p_atm` stays ≥ 0.
+/// Below it a real liquid cavitates (its vapour pressure is a few kPa absolute); the lumped
+/// compressibility law has no cavitation, and would go on to any negative pressure (a master
+/// cylinder pulled back ran to −5.4e9 Pa), so a run that gets there stops (exit 3, the
+/// component named) instead.
+pub(crate) fn guard_absolute_pressure<'a>(
+    s: &mut Scope<'a>,
+    fluid: &crate::FluidParams,
+    p: Ex<'a>,
+) {
+    let p_atm = s.leaf(fluid.p_atm);
+    s.guard_nonnegative(
+        p + p_atm,
+        "absolute pressure p + p_atm (a liquid cannot take tension: it would cavitate)",
+    );
+}
+
 /// A rigid (or wall-compliant) volume of fluid: the hydraulic node with capacitance.
 pub struct Volume;
 static VOLUME: ComponentSpec = ComponentSpec {
@@ -234,6 +251,7 @@ impl Component for Volume {
         s.eq(p, s.across("port"));
         let c = fluid_capacitance(s, &fluid, v, p) + cw;
         s.eq(c * s.der(p), s.through("port"));
+        guard_absolute_pressure(s, &fluid, p);
         Ok(())
     }
 }
@@ -473,6 +491,8 @@ impl Component for PistonChamber {
             None => s.eq(q_leak, 0.0),
         }
         let c = fluid_capacitance(s, &fluid, vol, p) + s.p("wall_compliance");
+        guard_absolute_pressure(s, &fluid, p);
+        s.guard_nonnegative(vol, "chamber volume V = V_dead + direction·area·s_rel (the piston went through the end of the cylinder: add an end stop)");
         let swept = da * relative_speed(s, "piston");
         s.eq(c * s.der(p), s.through("port") - swept - q_leak);
         s.eq(f, da * p);
@@ -675,6 +695,7 @@ impl Component for GasAccumulator {
         s.eq(v_g, v_tot - clamped);
         s.eq(p_gas, gas);
         s.eq(p_liq, liquid);
+        guard_absolute_pressure(s, &fluid, p_liq);
         // inlet: orifice from the port to p_inlet, then the resistance to the liquid (either may be absent)
         let p_in = s.v("p_inlet");
         let (orifice, resistance) = (s.p_opt("orifice_area"), s.p_opt("R_inlet"));

@@ -15,6 +15,7 @@ pub mod flags;
 pub mod fuzz_entry;
 mod library;
 pub mod linear;
+mod output;
 mod plot;
 pub mod post;
 pub mod report;
@@ -86,6 +87,16 @@ pub enum CliError {
     FlagNotApplicable { flag: String, method: String },
     #[error("numerical failure: {what} overflowed to a non-finite value")]
     NonFiniteOutput { what: String },
+    /// A run failed after writing the rows it had computed (issue 18.14): the failure, then
+    /// where its partial result went.
+    #[error("{source}\nnote: {note}")]
+    Partial { source: Box<CliError>, note: String },
+    /// A run left a component's physical domain (the library's message, with the time).
+    #[error("{message}")]
+    PhysicalLimit { message: String },
+    /// Standard output was closed by its reader (`| head`): the command stops quietly.
+    #[error("standard output closed")]
+    OutputClosed,
 }
 
 /// The command line names a setting by its flag.
@@ -156,6 +167,9 @@ impl From<SimError> for CliError {
             },
             SimError::Solve { source, .. } => CliError::Numerical(source),
             SimError::NonFinite { t, message, .. } => CliError::NonFinite { t, message },
+            e @ SimError::PhysicalLimit { .. } => CliError::PhysicalLimit {
+                message: e.to_string(),
+            },
             SimError::Interrupted { t, .. } => {
                 CliError::Numerical(kirchhoff_solve::SolveError::Interrupted { t })
             }
@@ -166,10 +180,12 @@ impl From<SimError> for CliError {
 impl CliError {
     pub fn exit_code(&self) -> u8 {
         match self {
+            CliError::Partial { source, .. } => source.exit_code(),
             CliError::Numerical(_)
             | CliError::NonFinite { .. }
             | CliError::Analysis { .. }
-            | CliError::NonFiniteOutput { .. } => 3,
+            | CliError::NonFiniteOutput { .. }
+            | CliError::PhysicalLimit { .. } => 3,
             CliError::FlagNotApplicable { .. } => 2,
             // 128 + SIGINT, as a shell reports a process ended by Ctrl-C
             CliError::Interrupted { .. } => 130,
@@ -180,6 +196,7 @@ impl CliError {
     /// The JSON location (or flag) the error is about, for `check --json`.
     pub fn path(&self) -> String {
         match self {
+            CliError::Partial { source, .. } => source.path(),
             CliError::Flatten(e) => e.path().unwrap_or_default(),
             CliError::Netlist(e) => e.path().to_string(),
             CliError::Flag { flag, .. } => flag.clone(),
@@ -303,10 +320,12 @@ pub fn main() -> ExitCode {
     // (equilibrium --json prints its own failure object on standard output)
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // the reader has what it wanted (`kirchhoff simulate … | head`): no message, success
+        Err(CliError::OutputClosed) => ExitCode::SUCCESS,
         Err(e) => {
             if json {
                 let report = serde_json::json!({"ok": false, "errors": [{"path": e.path(), "message": e.to_string()}]});
-                println!("{report}");
+                let _ = crate::output::outln!("{report}");
             } else {
                 eprintln!("error: {e}");
             }
@@ -330,19 +349,19 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(&report) {
                     value.extend(fields);
                 }
-                println!("{}", serde_json::Value::Object(value));
+                crate::output::outln!("{}", serde_json::Value::Object(value))?;
             } else {
                 let r = &report;
-                println!(
+                crate::output::outln!(
                     "{}: ok — {} components; {} raw equations, {} aliases eliminated; {} states, {} algebraic unknowns, index {}; {} event conditions",
                     m.name, r.components, r.raw_equations, r.aliases_eliminated, r.states, r.algebraics, r.index, r.events
-                );
+                )?;
             }
             Ok(())
         }
         Command::Equations { model, raw } => {
             let (_, dae) = load(&model)?;
-            print!("{}", equations_text(&dae, raw));
+            crate::output::out!("{}", equations_text(&dae, raw))?;
             Ok(())
         }
         Command::Simulate(args) => simulate::command(args),

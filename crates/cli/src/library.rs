@@ -53,10 +53,7 @@ pub fn command(
         })?;
         let write = |name: String, text: String| {
             let p = dir.join(name);
-            std::fs::write(&p, text).map_err(|e| CliError::Io {
-                path: p.display().to_string(),
-                message: e.to_string(),
-            })
+            crate::output::write_file(&p, text)
         };
         write("README.md".into(), docs::index())?;
         for c in &all {
@@ -72,14 +69,14 @@ pub fn command(
             })?;
             if json {
                 let v = component_json(c, &lib);
-                println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+                crate::output::outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default())?;
             } else {
-                print!("{}", docs::page(c));
+                crate::output::out!("{}", docs::page(c))?;
             }
         }
         None if json => {
             let v = kirchhoff_sim::library_json(&lib);
-            println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+            crate::output::outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default())?;
         }
         None => {
             for c in &all {
@@ -88,7 +85,7 @@ pub fn command(
                     Some(d) if lib.is_user(s.type_name) => format!("  [{}]", d.path),
                     _ => String::new(),
                 };
-                println!("{:34} {}{from}", s.type_name, s.summary);
+                crate::output::outln!("{:34} {}{from}", s.type_name, s.summary)?;
             }
         }
     }

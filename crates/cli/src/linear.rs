@@ -63,10 +63,10 @@ pub fn equilibrium_command(
                     }),
                     _ => serde_json::json!({}),
                 };
-                println!(
+                crate::output::outln!(
                     "{}",
                     serde_json::json!({"converged": false, "message": e.to_string(), "detail": worst})
-                );
+                )?;
             }
             return Err(CliError::Analysis {
                 flag: "equilibrium".into(),
@@ -84,14 +84,14 @@ pub fn equilibrium_command(
             "converged": true, "iterations": eq.iterations, "residual_norm": eq.residual_norm,
             "continuation_steps": eq.continuation_steps, "values": map,
         });
-        println!("{report}");
+        crate::output::outln!("{report}")?;
     } else {
-        println!(
+        crate::output::outln!(
             "equilibrium at t = {t}: converged in {} Newton iterations ({} continuation steps), scaled residual {:.3e}",
             eq.iterations, eq.continuation_steps, eq.residual_norm
-        );
+        )?;
         for (i, s) in dae.states.iter().enumerate() {
-            println!("  {:40} {:e}", s.name, eq.y[i]);
+            crate::output::outln!("  {:40} {:e}", s.name, eq.y[i])?;
         }
     }
     Ok(())
@@ -188,20 +188,24 @@ pub fn modes_command(
                     "re": m.re, "im": m.im, "stable": m.stable, "shape": shape, "participation": part})
             })
             .collect();
-        println!(
+        crate::output::outln!(
             "{}",
             serde_json::json!({"operating_point": {"time": t, "kind": kind}, "modes": list})
-        );
+        )?;
     } else {
-        println!(
+        crate::output::outln!(
             "{} mode{} at the {kind} (t = {t}):",
             ms.len(),
             if ms.len() == 1 { "" } else { "s" }
-        );
-        println!(
+        )?;
+        crate::output::outln!(
             "{:>4} {:>14} {:>12} {:>14} {:>14}  stable  where it lives (participation)",
-            "#", "freq [Hz]", "zeta", "Re", "Im"
-        );
+            "#",
+            "freq [Hz]",
+            "zeta",
+            "Re",
+            "Im"
+        )?;
         for m in &ms {
             let mut top: Vec<_> = m
                 .participation
@@ -210,7 +214,7 @@ pub fn modes_command(
                 .map(|(c, v)| format!("{c} {:.0}%", 100.0 * v))
                 .collect();
             top.truncate(3);
-            println!(
+            crate::output::outln!(
                 "{:>4} {:>14.6} {:>12.3e} {:>14.6e} {:>14.6e}  {:6}  {}",
                 m.index,
                 m.freq_hz,
@@ -219,7 +223,7 @@ pub fn modes_command(
                 m.im,
                 if m.stable { "yes" } else { "NO" },
                 top.join(", ")
-            );
+            )?;
         }
     }
     Ok(())
@@ -319,7 +323,7 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
     // check the destination before the (long) computation, so that an
     // interrupted sweep can always write what it finished
     if let Some(o) = &args.out {
-        crate::simulate::refuse_overwrite("--out", o, &args.model)?;
+        crate::simulate::refuse_overwrite_inputs("--out", o, &m)?;
         if o.extension().and_then(|e| e.to_str()) != Some("csv") {
             return Err(CliError::Flag {
                 flag: "--out".into(),
@@ -413,7 +417,7 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                 Some(path.display().to_string())
             }
             None => {
-                print!("{csv}");
+                crate::output::out!("{csv}")?;
                 None
             }
         };
@@ -424,6 +428,7 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
         });
     }
     if let Some(plot) = &args.plot {
+        crate::simulate::refuse_overwrite_inputs("--plot", plot, &m)?;
         crate::plot::register_font()?;
         let title = args
             .model
@@ -479,7 +484,7 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
     match &args.out {
         Some(path) => write_file(path, &csv)?,
         // with --refine-hopf standard output carries the JSON report alone
-        None if !args.refine_hopf => print!("{csv}"),
+        None if !args.refine_hopf => crate::output::out!("{csv}")?,
         None => {}
     }
     if args.refine_hopf {
@@ -499,7 +504,7 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
                     "to": if h.to_unstable { "unstable" } else { "stable" }})
             })
             .collect();
-        println!("{}", serde_json::json!({ "hopf": list }));
+        crate::output::outln!("{}", serde_json::json!({ "hopf": list }))?;
     }
     Ok(())
 }
@@ -518,10 +523,7 @@ pub fn param_label(dae: &Dae, name: &str) -> String {
 }
 
 fn write_file(path: &std::path::Path, text: &str) -> Result<(), CliError> {
-    std::fs::write(path, text).map_err(|e| CliError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })
+    crate::output::write_file(path, text)
 }
 
 /// Set by the first Ctrl-C (SIGINT): the sweep stops dispatching points and
@@ -568,7 +570,7 @@ pub struct FreqrespArgs {
 
 pub fn freqresp_command(args: FreqrespArgs) -> Result<(), CliError> {
     use std::fmt::Write as _;
-    let (_, mut dae) = crate::load(&args.model)?;
+    let (m, mut dae) = crate::load(&args.model)?;
     dae.set_params(&crate::simulate::parse_overrides_for(&dae, &args.set)?)?;
     let input = *dae.params.by_name.get(&args.input).ok_or_else(|| CliError::Flag {
         flag: format!("--input {}", args.input),
@@ -629,7 +631,7 @@ pub fn freqresp_command(args: FreqrespArgs) -> Result<(), CliError> {
         source: e,
     })?;
     if let Some(o) = &args.out {
-        crate::simulate::refuse_overwrite("--out", o, &args.model)?;
+        crate::simulate::refuse_overwrite_inputs("--out", o, &m)?;
         if o.extension().and_then(|e| e.to_str()) != Some("csv") {
             return Err(CliError::Flag {
                 flag: "--out".into(),
@@ -650,13 +652,11 @@ pub fn freqresp_command(args: FreqrespArgs) -> Result<(), CliError> {
         );
     }
     match &args.out {
-        Some(path) => std::fs::write(path, &csv).map_err(|e| CliError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?,
-        None => print!("{csv}"),
+        Some(path) => crate::output::write_file(path, &csv)?,
+        None => crate::output::out!("{csv}")?,
     }
     if let Some(plot) = &args.plot {
+        crate::simulate::refuse_overwrite_inputs("--plot", plot, &m)?;
         crate::plot::register_font()?;
         let lf: Vec<f64> = resp.iter().map(|r| r.freq_hz.log10()).collect();
         let cols = vec![
@@ -704,7 +704,7 @@ fn matrix_json(m: &nalgebra::DMatrix<f64>) -> serde_json::Value {
 
 /// `kirchhoff linearize`: the descriptor form (E, A, B, C, D) and the reduced state space at the equilibrium, as JSON.
 pub fn linearize_command(args: LinearizeArgs) -> Result<(), CliError> {
-    let (_, mut dae) = crate::load(&args.model)?;
+    let (m, mut dae) = crate::load(&args.model)?;
     dae.set_params(&crate::simulate::parse_overrides_for(&dae, &args.set)?)?;
     let mut inputs = Vec::new();
     for i in &args.inputs {
@@ -745,14 +745,11 @@ pub fn linearize_command(args: LinearizeArgs) -> Result<(), CliError> {
     });
     let text = serde_json::to_string_pretty(&report).unwrap_or_default();
     if let Some(o) = &args.out {
-        crate::simulate::refuse_overwrite("--out", o, &args.model)?;
+        crate::simulate::refuse_overwrite_inputs("--out", o, &m)?;
     }
     match &args.out {
-        Some(path) => std::fs::write(path, text).map_err(|e| CliError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?,
-        None => println!("{text}"),
+        Some(path) => crate::output::write_file(path, text)?,
+        None => crate::output::outln!("{text}")?,
     }
     Ok(())
 }

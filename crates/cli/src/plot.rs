@@ -12,8 +12,11 @@ use crate::CliError;
 /// for any other extension.
 macro_rules! render {
     ($path:expr, $size:expr, $draw:ident($($arg:expr),* $(,)?)) => {{
-        let path: &std::path::Path = $path;
-        let ext = path
+        // drawn into a temporary file beside the destination, renamed over it when complete
+        let dest: &std::path::Path = $path;
+        let staged = $crate::output::Staged::new(dest);
+        let path = staged.path();
+        let ext = dest
             .extension()
             .and_then(|e| e.to_str())
             .unwrap_or("")
@@ -30,14 +33,16 @@ macro_rules! render {
             _ => {
                 return Err($crate::CliError::Flag {
                     flag: "--plot".into(),
-                    message: format!("`{}` must end in .png or .svg", path.display()),
+                    message: format!("`{}` must end in .png or .svg", dest.display()),
                 })
             }
         };
-        result.map_err(|message| $crate::CliError::Io {
-            path: path.display().to_string(),
-            message,
-        })
+        result
+            .map_err(|message| $crate::CliError::Io {
+                path: dest.display().to_string(),
+                message,
+            })
+            .and_then(|()| staged.commit())
     }};
 }
 pub(crate) use render;

@@ -218,7 +218,27 @@ pub fn read_result(path: &Path) -> Result<Series, CliError> {
         }
     };
     check_series(&series)?;
+    warn_if_partial(path, &text);
     Ok(series)
+}
+
+/// A result that holds only part of a run (issue 18.14: a CSV with its `.partial` note, or
+/// JSON with a `partial` object) is read, with a warning naming where the run stopped.
+fn warn_if_partial(path: &Path, text: &str) {
+    let note = std::fs::read_to_string(crate::simulate::partial_note_path(path)).ok();
+    let json_mark = (note.is_none() && text.contains("\"partial\""))
+        .then(|| serde_json::from_str::<serde_json::Value>(text).ok())
+        .flatten()
+        .and_then(|v| {
+            v.get("partial")
+                .and_then(|p| p["message"].as_str().map(str::to_string))
+        });
+    let why = note
+        .map(|n| n.trim().to_string())
+        .or(json_mark.map(|m| format!("partial result: {m}")));
+    if let Some(why) = why {
+        eprintln!("warning: {}: {why}", path.display());
+    }
 }
 
 fn format_error(path: &str, location: String, message: String) -> CliError {
@@ -251,6 +271,20 @@ fn parse_csv(path: &str, text: &str) -> Result<Series, CliError> {
             "line 1, column 1".into(),
             format!("the first column is `{}`, expected `time`", head[0]),
         ));
+    }
+    // two columns of one name: which one a `--var` means is not decidable
+    for (k, h) in head.iter().enumerate() {
+        if let Some(first) = head[..k].iter().position(|e| e == h) {
+            return Err(format_error(
+                path,
+                format!("line 1, column {}", k + 1),
+                format!(
+                    "column `{h}` appears twice (columns {} and {})",
+                    first + 1,
+                    k + 1
+                ),
+            ));
+        }
     }
     let mut time = Vec::new();
     let mut columns = vec![Vec::new(); head.len() - 1];
@@ -579,22 +613,35 @@ pub fn metrics_command(args: MetricsArgs) -> Result<(), CliError> {
                 serde_json::json!({"mean": r.mean, "p2p": r.p2p, "rms": r.rms, "std": r.std, "min": r.min, "max": r.max}),
             );
         }
-        println!(
+        crate::output::outln!(
             "{}",
             serde_json::json!({"window": [start, end], "metrics": m})
-        );
+        )?;
     } else {
-        println!("window {start:e} s to {end:e} s (time-weighted: trapezoid rule on the samples)");
+        crate::output::outln!(
+            "window {start:e} s to {end:e} s (time-weighted: trapezoid rule on the samples)"
+        )?;
         let w = rows.iter().map(|r| r.0.len()).max().unwrap_or(0).max(8);
-        println!(
+        crate::output::outln!(
             "{:w$}  {:>14} {:>14} {:>14} {:>14} {:>14} {:>14}",
-            "variable", "mean", "min", "max", "p2p", "rms", "std"
-        );
+            "variable",
+            "mean",
+            "min",
+            "max",
+            "p2p",
+            "rms",
+            "std"
+        )?;
         for (n, r) in &rows {
-            println!(
+            crate::output::outln!(
                 "{n:w$}  {:>14.6e} {:>14.6e} {:>14.6e} {:>14.6e} {:>14.6e} {:>14.6e}",
-                r.mean, r.min, r.max, r.p2p, r.rms, r.std
-            );
+                r.mean,
+                r.min,
+                r.max,
+                r.p2p,
+                r.rms,
+                r.std
+            )?;
         }
     }
     Ok(())
@@ -783,15 +830,8 @@ fn spaced(a: f64, b: f64, count: usize, scale: Scale) -> Vec<f64> {
 
 fn write_text(out: Option<&Path>, text: &str) -> Result<(), CliError> {
     match out {
-        // not print!, which panics when standard output is closed (`| head`)
-        None => {
-            use std::io::Write;
-            stdout_result(std::io::stdout().lock().write_all(text.as_bytes()))
-        }
-        Some(p) => std::fs::write(p, text).map_err(|e| CliError::Io {
-            path: p.display().to_string(),
-            message: e.to_string(),
-        }),
+        None => crate::output::print(text),
+        Some(p) => crate::output::write_file(p, text),
     }
 }
 
@@ -1188,43 +1228,22 @@ fn fmt_g(v: f64) -> String {
     }
 }
 
-/// A reader that stops reading (`| head`) ends the output, not the command.
-fn stdout_result(r: std::io::Result<()>) -> Result<(), CliError> {
-    match r {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Io {
-            path: "standard output".into(),
-            message: e.to_string(),
-        }),
-        _ => Ok(()),
-    }
-}
-
 /// `time,freq_hz,amp`, one row per (time, frequency), every `stride`-th
 /// time; streamed (a scalogram's CSV can reach hundreds of megabytes).
 fn write_long_csv(out: Option<&Path>, tf: &TimeFrequency, stride: usize) -> Result<(), CliError> {
     use std::io::Write;
     let write = |w: &mut dyn Write| -> std::io::Result<()> {
-        let mut w = std::io::BufWriter::new(w);
         writeln!(w, "time,freq_hz,amp")?;
         for (k, t) in tf.time.iter().enumerate().step_by(stride) {
             for (f, a) in tf.freq.iter().zip(&tf.amp[k]) {
                 writeln!(w, "{t:e},{f:e},{a:e}")?;
             }
         }
-        w.flush()
+        Ok(())
     };
     match out {
-        None => stdout_result(write(&mut std::io::stdout().lock())),
-        Some(p) => {
-            let mut file = std::fs::File::create(p).map_err(|e| CliError::Io {
-                path: p.display().to_string(),
-                message: e.to_string(),
-            })?;
-            write(&mut file).map_err(|e| CliError::Io {
-                path: p.display().to_string(),
-                message: e.to_string(),
-            })
-        }
+        None => crate::output::print_with(write),
+        Some(p) => crate::output::Staged::write_with(p, write)?.commit(),
     }
 }
 

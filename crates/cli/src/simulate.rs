@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use kirchhoff_flatten::Dae;
 use kirchhoff_netlist::Model;
 use kirchhoff_sim::{
-    resolve_overrides, InitialMode, ParamValue, SimOptions, SimRequest, SimResult, Solver,
+    resolve_overrides, InitialMode, ParamValue, SimError, SimOptions, SimRequest, SimResult, Solver,
 };
 
 use crate::CliError;
@@ -134,6 +134,27 @@ pub fn refuse_overwrite(flag: &str, out: &Path, model: &Path) -> Result<(), CliE
     Ok(())
 }
 
+/// Refuse to write over any file the model reads: its own file, its `extends` bases, its
+/// super-component and definition files (by any name: relative, absolute, linked).
+pub fn refuse_overwrite_inputs(flag: &str, out: &Path, model: &Model) -> Result<(), CliError> {
+    for (k, input) in model.sources.iter().enumerate() {
+        if same_file(out, input) {
+            return Err(CliError::Flag {
+                flag: flag.into(),
+                message: if k == 0 {
+                    "refusing to overwrite the model file".into()
+                } else {
+                    format!(
+                        "refusing to overwrite `{}`, a file the model reads",
+                        input.display()
+                    )
+                },
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Parse `--set NAME=VALUE` flags (units checked against the parameter's declared dimension).
 pub fn parse_overrides_for(dae: &Dae, set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
     let mut out = Vec::with_capacity(set.len());
@@ -210,7 +231,7 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
     dae.set_params(&overrides)?;
     let setup = setup(&model, &dae, &args)?;
     if let Some(out) = &args.out {
-        refuse_overwrite("--out", out, &args.model)?;
+        refuse_overwrite_inputs("--out", out, &model)?;
         if !matches!(
             out.extension().and_then(|e| e.to_str()),
             Some("csv" | "json")
@@ -222,7 +243,7 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
         }
     }
     if let Some(plot) = &args.plot {
-        refuse_overwrite("--plot", plot, &args.model)?;
+        refuse_overwrite_inputs("--plot", plot, &model)?;
         if !matches!(
             plot.extension().and_then(|e| e.to_str()),
             Some("png" | "svg")
@@ -259,29 +280,34 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
         }
         None => {}
     }
-    let result = kirchhoff_sim::simulate(&dae, &setup)?;
+    let result = match kirchhoff_sim::simulate(&dae, &setup) {
+        Ok(result) => result,
+        Err(e) => {
+            let Some(partial) = e.partial().filter(|p| !p.time.is_empty()) else {
+                return Err(e.into());
+            };
+            let note = write_partial(args.out.as_deref(), partial, &e)?;
+            return Err(CliError::Partial {
+                source: Box::new(e.into()),
+                note,
+            });
+        }
+    };
     if args.stats {
         eprintln!("{}", result.stats);
     }
-    match &args.out {
-        None => print!("{}", to_csv(&result)),
-        Some(path) => {
-            let text = match path.extension().and_then(|e| e.to_str()) {
-                Some("csv") => to_csv(&result),
-                Some("json") => to_json(&result),
-                _ => {
-                    return Err(CliError::Flag {
-                        flag: "--out".into(),
-                        message: format!("`{}` must end in .csv or .json", path.display()),
-                    })
-                }
-            };
-            std::fs::write(path, text).map_err(|e| CliError::Io {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?;
+    // the result file is staged first and replaces the old one only after the plot is drawn:
+    // a failing plot leaves the previous result in place
+    let staged = match &args.out {
+        None => {
+            crate::output::out!("{}", to_csv(&result))?;
+            None
         }
-    }
+        Some(path) => Some(crate::output::Staged::write(
+            path,
+            result_text(path, &result, None).as_bytes(),
+        )?),
+    };
     if let Some(plot) = &args.plot {
         crate::plot::register_font()?;
         let panels = crate::plot::result_panels(
@@ -293,7 +319,66 @@ pub fn command(args: SimulateArgs) -> Result<(), CliError> {
         )?;
         crate::plot::time_plot(plot, &model.name, &result.time, &panels)?;
     }
+    crate::output::commit_all(staged)?;
+    if let Some(path) = &args.out {
+        // a complete result replaces a partial one: its note goes too
+        let _ = std::fs::remove_file(partial_note_path(path));
+    }
     Ok(())
+}
+
+/// The note beside a CSV result that holds only part of a run (`result.csv.partial`): the
+/// CSV itself stays plain, so that every reader takes it; `metrics` and `spectrum` warn.
+pub fn partial_note_path(csv: &Path) -> std::path::PathBuf {
+    let mut name = csv.as_os_str().to_owned();
+    name.push(".partial");
+    std::path::PathBuf::from(name)
+}
+
+/// A run that failed (exit 3) or was interrupted keeps what it computed: the rows up to the
+/// failure go where a complete result would, marked partial (in the JSON's `partial`
+/// object, or by the note [`partial_note_path`] beside a CSV); returns what standard error
+/// says of it after the failure.
+fn write_partial(
+    out: Option<&Path>,
+    partial: &SimResult,
+    e: &SimError,
+) -> Result<String, CliError> {
+    let t_last = partial.time.last().copied().unwrap_or(0.0);
+    // where the run stopped; the last output row lies at or before it
+    let t_stop = e.time().unwrap_or(t_last);
+    let why = e.to_string();
+    match out {
+        None => crate::output::out!("{}", to_csv(partial))?,
+        Some(path) => {
+            let text = result_text(path, partial, Some((t_stop, &why)));
+            let mut files = vec![crate::output::Staged::write(path, text.as_bytes())?];
+            if path.extension().and_then(|e| e.to_str()) == Some("csv") {
+                let note = format!(
+                    "partial result: the run stopped at t = {t_stop:e} s ({why}); rows up to t = {t_last:e} s\n"
+                );
+                files.push(crate::output::Staged::write(
+                    &partial_note_path(path),
+                    note.as_bytes(),
+                )?);
+            }
+            crate::output::commit_all(files)?;
+        }
+    }
+    Ok(format!(
+        "the {} rows up to t = {t_last:e} s were written{} (a partial result)",
+        partial.time.len(),
+        out.map(|p| format!(" to {}", p.display()))
+            .unwrap_or_else(|| " to standard output".into())
+    ))
+}
+
+/// The text of a result file by its extension (checked before the run: .csv or .json).
+fn result_text(path: &Path, r: &SimResult, partial: Option<(f64, &str)>) -> String {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("csv") => to_csv(r),
+        _ => to_json(r, partial),
+    }
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -313,7 +398,7 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-fn to_json(r: &SimResult) -> String {
+fn to_json(r: &SimResult, partial: Option<(f64, &str)>) -> String {
     let mut vars = serde_json::Map::new();
     let mut units = serde_json::Map::new();
     for ((n, c), u) in r.names.iter().zip(&r.columns).zip(&r.units) {
@@ -321,7 +406,7 @@ fn to_json(r: &SimResult) -> String {
         units.insert(n.clone(), serde_json::json!(u));
     }
     let s = &r.stats;
-    serde_json::json!({
+    let mut doc = serde_json::json!({
         "time": r.time, "vars": vars, "units": units,
         "stats": {"steps": s.steps, "rejected_steps": s.rejected_steps,
                   "error_test_failures": s.error_test_failures,
@@ -331,7 +416,10 @@ fn to_json(r: &SimResult) -> String {
                   "events": s.events, "restarts": s.restarts,
                   "output_rows_solved": s.output_rows_solved,
                   "output_rows_interpolated": s.output_rows_interpolated,
-                  "wall_time_s": s.wall_time.as_secs_f64()}
-    })
-    .to_string()
+                  "wall_time_s": s.wall_time.as_secs_f64()},
+    });
+    if let Some((t, message)) = partial {
+        doc["partial"] = serde_json::json!({"t_reached": t, "message": message});
+    }
+    doc.to_string()
 }

@@ -97,6 +97,20 @@ pub struct Dae {
     raw_equations: Vec<(String, ExprId)>,
     /// Names of the instantiated variables (the raw equations' leaves).
     raw_var_names: Vec<String>,
+    /// Physical limits of the components (a liquid volume, an absolute pressure), each an
+    /// expression over the solver vector that must stay ≥ 0 while the model runs.
+    pub guards: Vec<GuardInfo>,
+}
+
+/// A component's physical limit, resolved over the solver vector (see
+/// [`kirchhoff_components::Guard`]).
+#[derive(Clone, Debug)]
+pub struct GuardInfo {
+    /// The component instance (`mc.chamber`).
+    pub component: String,
+    /// What must stay ≥ 0, in words with its formula.
+    pub quantity: String,
+    pub value: ExprId,
 }
 
 /// A nominal magnitude per dimension, so that one absolute tolerance serves
@@ -191,6 +205,29 @@ impl Dae {
             variables.insert(inst.vars[v].name.clone(), e);
             units.insert(inst.vars[v].name.clone(), inst.vars[v].dim);
         }
+
+        // the components' physical limits, over the solver vector like the named variables
+        let guards = {
+            let mut map = HashMap::new();
+            for (value, _, _) in &inst.guards {
+                for l in inst.pool.leaves(*value) {
+                    if let Leaf::Var(v) = l {
+                        map.insert(l, variables[v as usize]);
+                    }
+                }
+            }
+            let values: Vec<ExprId> = inst.guards.iter().map(|g| g.0).collect();
+            let values = inst.pool.substitute_all(&values, &map);
+            values
+                .into_iter()
+                .zip(&inst.guards)
+                .map(|(value, (_, quantity, ci))| GuardInfo {
+                    component: inst.components[*ci].name.clone(),
+                    quantity: quantity.clone(),
+                    value,
+                })
+                .collect::<Vec<_>>()
+        };
 
         // Jacobian entries over the solver vector
         let mut jac = Vec::new();
@@ -372,6 +409,7 @@ impl Dae {
             initial_param,
             raw_equations,
             raw_var_names,
+            guards,
         };
         dae.start_values(&inst.vars, &red)?;
         Ok(dae)
@@ -655,6 +693,16 @@ impl Dae {
         for n in names {
             exprs.push(*self.variables.get(n).ok_or_else(|| n.clone())?);
         }
+        let load = |l: Leaf| load_of(&self.state_of_var, l);
+        TapeBuilder::new(&self.pool, &load, &self.events)
+            .compile(&exprs)
+            .map_err(|l| format!("{l:?}"))
+    }
+
+    /// The components' physical limits compiled for evaluation at output rows, in the order
+    /// of [`Dae::guards`] (each value must be ≥ 0).
+    pub fn guard_tape(&self) -> Result<Tape, String> {
+        let exprs: Vec<ExprId> = self.guards.iter().map(|g| g.value).collect();
         let load = |l: Leaf| load_of(&self.state_of_var, l);
         TapeBuilder::new(&self.pool, &load, &self.events)
             .compile(&exprs)

@@ -72,6 +72,8 @@ pub struct Instantiated {
     pub reinits: Vec<(u32, ExprId, ExprId, usize)>,
     /// Discrete variables' update rules: (parameter index, rule, owner).
     pub updates: Vec<(u32, ExprId, usize)>,
+    /// Physical limits: (value that must stay ≥ 0, what it is, owner).
+    pub guards: Vec<(ExprId, String, usize)>,
     /// The parameter that is 1 during initialisation (Modelica `initial()`).
     pub initial_param: u32,
     pub pool: Pool,
@@ -142,6 +144,7 @@ struct Ctx<'m> {
     fluids: HashMap<String, kirchhoff_components::FluidParams>,
     reinits: Vec<(u32, ExprId, ExprId, usize)>,
     updates: Vec<(u32, ExprId, usize)>,
+    guards: Vec<(ExprId, String, usize)>,
     initial_param: u32,
     pool: Pool,
     params: ParamTable,
@@ -158,6 +161,7 @@ pub fn instantiate(model: &Model) -> Result<Instantiated, FlattenError> {
         fluids: HashMap::new(),
         reinits: Vec::new(),
         updates: Vec::new(),
+        guards: Vec::new(),
         initial_param: 0,
         pool: Pool::new(),
         params: ParamTable::default(),
@@ -320,6 +324,7 @@ pub fn instantiate(model: &Model) -> Result<Instantiated, FlattenError> {
     Ok(Instantiated {
         reinits: cx.reinits,
         updates: cx.updates,
+        guards: cx.guards,
         initial_param: cx.initial_param,
         pool: cx.pool,
         vars: cx.vars,
@@ -812,11 +817,12 @@ impl Ctx<'_> {
         for (n, d, st) in new_vars.into_inner() {
             self.new_var(n, d, ci, VarKind::Internal, st);
         }
-        let (read, (eqs, updates, reinits)) = result.map_err(|source| FlattenError::Component {
-            path: format!("{}.params.{}", inst.path, source.param),
-            component: name.clone(),
-            source,
-        })?;
+        let (read, (eqs, updates, reinits, guards)) =
+            result.map_err(|source| FlattenError::Component {
+                path: format!("{}.params.{}", inst.path, source.param),
+                component: name.clone(),
+                source,
+            })?;
         // what the component turned into numbers is fixed from here on
         for i in read {
             self.params.mark_structural(i);
@@ -841,6 +847,9 @@ impl Ctx<'_> {
                 residual: e.residual,
                 origin: Origin::Component(ci),
             });
+        }
+        for g in guards {
+            self.guards.push((g.value, g.quantity, ci));
         }
         Ok(())
     }

@@ -21,7 +21,7 @@ mod instantiate;
 mod params;
 
 pub use causalize::max_matching;
-pub use dae::{Dae, FlattenInfo, StateInfo};
+pub use dae::{Dae, FlattenInfo, GuardInfo, StateInfo};
 pub use error::FlattenError;
 pub use instantiate::to_symbolic;
 pub use params::{ParamSource, ParamTable};

@@ -34,7 +34,11 @@ pub fn load_str(json: &str, origin: &Path) -> Result<Model, NetlistError> {
     let mut l = Loader::default();
     l.stack.push((file_key(origin), origin.to_path_buf()));
     let doc = l.doc(json, origin, "")?;
-    l.build(doc)
+    let mut model = l.build(doc)?;
+    model.sources = std::iter::once(origin.to_path_buf())
+        .chain(l.read)
+        .collect();
+    Ok(model)
 }
 
 // ------------------------------------------------------------ file naming
@@ -189,6 +193,8 @@ struct Loader {
     cache: HashMap<PathBuf, Rc<Model>>,
     /// Definition files already read (with their `extends` files), by file identity.
     def_cache: HashMap<PathBuf, Rc<Vec<Definition>>>,
+    /// Every file read besides the model's own, as named, in the order first read.
+    read: Vec<PathBuf>,
 }
 
 /// Which instances are super-components, and their ports in flat terms.
@@ -214,6 +220,9 @@ impl Loader {
             file: file.to_path_buf(),
             source,
         })?;
+        if !self.read.iter().any(|f| file_key(f) == key) {
+            self.read.push(file.to_path_buf());
+        }
         Ok((text, key))
     }
 
@@ -828,6 +837,7 @@ fn empty_model(name: String) -> Model {
         p_atm: None,
         ports: IndexMap::new(),
         definitions: IndexMap::new(),
+        sources: Vec::new(),
     }
 }
 

@@ -126,7 +126,13 @@ fn spec_page_example_loads() {
         .nth(1)
         .and_then(|s| s.split("```").next())
         .unwrap();
-    assert_eq!(load_str(json, &spec).unwrap(), load("oscillator.json"));
+    // the same model read from two files: equal but for the files it came from
+    let (mut from_spec, mut from_fixture) =
+        (load_str(json, &spec).unwrap(), load("oscillator.json"));
+    assert_eq!(from_spec.sources, [spec]);
+    from_spec.sources.clear();
+    from_fixture.sources.clear();
+    assert_eq!(from_spec, from_fixture);
 }
 
 #[test]

@@ -4,6 +4,7 @@
 
 use std::collections::HashMap;
 use std::fmt;
+use std::path::PathBuf;
 
 use indexmap::IndexMap;
 
@@ -225,6 +226,10 @@ pub struct Model {
     /// super-components) defines inline, lists in `library`, or names by
     /// file in a `type`, by type name. Instances name them by that type.
     pub definitions: IndexMap<String, crate::Definition>,
+    /// The files the model was read from: its own first, then every `extends` base,
+    /// super-component and definition file, as named (resolved against the folder of the
+    /// file naming them). A command must never write over one of them.
+    pub sources: Vec<PathBuf>,
 }
 
 // ------------------------------------------------------------- evaluation

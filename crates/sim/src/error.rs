@@ -100,8 +100,8 @@ pub enum SimError {
         source: SolveError,
         /// The time the run had reached, where the solver says.
         t: Option<f64>,
-        /// The output rows computed before the failure: none yet (the solver does not hand
-        /// back the rows of a failed run; the field is here for when it does).
+        /// The output rows computed before the failure (up to the last accepted step; none
+        /// when the run failed before its first step).
         partial: Box<SimResult>,
     },
     /// An output became infinite or NaN.
@@ -110,6 +110,19 @@ pub enum SimError {
         t: f64,
         message: String,
         /// The rows before the one that was not finite.
+        partial: Box<SimResult>,
+    },
+    /// The run left a component's physical domain (a negative liquid volume, an absolute
+    /// pressure below zero): the model no longer describes what it stands for.
+    #[error("numerical failure at t = {t}: the model left its physical domain: {component}: {quantity} = {value:e} < 0{}", since.map(|s| format!(" (it was ≥ 0 at t = {s})")).unwrap_or_default())]
+    PhysicalLimit {
+        t: f64,
+        /// The last output row where the limit held.
+        since: Option<f64>,
+        component: String,
+        quantity: String,
+        value: f64,
+        /// The rows up to the last one within the limits.
         partial: Box<SimResult>,
     },
     /// The run was interrupted (its interrupt flag was set) at time `t`.
@@ -124,7 +137,8 @@ impl SimError {
         match self {
             SimError::InitialEquilibrium { .. }
             | SimError::Solve { .. }
-            | SimError::NonFinite { .. } => 3,
+            | SimError::NonFinite { .. }
+            | SimError::PhysicalLimit { .. } => 3,
             SimError::Interrupted { .. } => 130,
             _ => 1,
         }
@@ -134,7 +148,9 @@ impl SimError {
     pub fn time(&self) -> Option<f64> {
         match self {
             SimError::Solve { t, .. } => *t,
-            SimError::NonFinite { t, .. } | SimError::Interrupted { t, .. } => Some(*t),
+            SimError::NonFinite { t, .. }
+            | SimError::PhysicalLimit { t, .. }
+            | SimError::Interrupted { t, .. } => Some(*t),
             _ => None,
         }
     }
@@ -144,6 +160,7 @@ impl SimError {
         match self {
             SimError::Solve { partial, .. }
             | SimError::NonFinite { partial, .. }
+            | SimError::PhysicalLimit { partial, .. }
             | SimError::Interrupted { partial, .. } => Some(partial),
             _ => None,
         }

@@ -262,6 +262,13 @@ fn check_names(
                 suggestion,
             });
         }
+        if out.contains(&n) {
+            // a result with two columns of one name reads back as the first of them only
+            return Err(SimError::Setting {
+                origin,
+                message: format!("`{n}` is listed twice; each variable is one column"),
+            });
+        }
         out.push(n);
     }
     Ok(out)

@@ -99,7 +99,17 @@ pub fn simulate_from(
     let tape = dae
         .output_tape(names)
         .map_err(|n| SimError::NotComputable { name: n })?;
-    let mut regs = vec![0.0; tape.n_registers().max(dae.scratch_len()).max(1)];
+    let guard_tape = dae
+        .guard_tape()
+        .map_err(|n| SimError::NotComputable { name: n })?;
+    let mut regs = vec![
+        0.0;
+        tape.n_registers()
+            .max(guard_tape.n_registers())
+            .max(dae.scratch_len())
+            .max(1)
+    ];
+    let mut guard_values = vec![0.0; dae.guards.len()];
     let mut y0 = start.unwrap_or_else(|| dae.y0());
     let solver_opts = SolverOptions {
         method: opts.solver,
@@ -112,7 +122,8 @@ pub fn simulate_from(
         ..SolverOptions::default()
     };
     let sys = ModelSystem::new(dae, opts.rtol).with_interrupt(interrupt);
-    let (time, states, stats, events) = if dae.size() == 0 {
+    // a failed run keeps its rows: they become the error's partial result below
+    let (time, states, stats, events, failure) = if dae.size() == 0 {
         // nothing to integrate: every variable is a function of time
         sys.initialize(0.0, &mut y0)
             .map_err(|e| solve_error(e, names, dae))?;
@@ -121,15 +132,15 @@ pub fn simulate_from(
             .map(|k| (k as f64 * opts.output_interval).min(opts.t_end))
             .collect();
         let states = vec![Vec::new(); time.len()];
-        (time, states, SolverStats::default(), Vec::new())
+        (time, states, SolverStats::default(), Vec::new(), None)
     } else {
         sys.initialize(0.0, &mut y0)
             .map_err(|e| solve_error(e, names, dae))?;
-        let sol = match kirchhoff_solve::simulate(&sys, y0, &solver_opts) {
-            Ok(sol) => sol,
-            Err(e) => return Err(sys.interrupted_or(solve_error(e, names, dae))),
+        let (sol, failure) = match kirchhoff_solve::simulate_keeping(&sys, y0, &solver_opts) {
+            Ok(sol) => (sol, None),
+            Err(kirchhoff_solve::Failed { error, partial }) => (*partial, Some(error)),
         };
-        (sol.time, sol.states, sol.stats, sol.events)
+        (sol.time, sol.states, sol.stats, sol.events, failure)
     };
     let history = sys.history.borrow().clone();
 
@@ -175,12 +186,45 @@ pub fn simulate_from(
                 partial: Box::new(partial),
             });
         }
+        if !dae.guards.is_empty() {
+            guard_tape.eval(
+                t,
+                y,
+                &current.p,
+                Some(&current.modes),
+                &mut regs,
+                &mut guard_values,
+            );
+            if let Some(i) = guard_values.iter().position(|v| *v < 0.0) {
+                let partial = SimResult {
+                    time: time[..k].to_vec(),
+                    columns,
+                    stats: stats.clone(),
+                    events: events.clone(),
+                    final_state: if k > 0 {
+                        states[k - 1].clone()
+                    } else {
+                        Vec::new()
+                    },
+                    ..empty_result(names, dae)
+                };
+                let g = &dae.guards[i];
+                return Err(SimError::PhysicalLimit {
+                    t,
+                    since: k.checked_sub(1).map(|j| time[j]),
+                    component: g.component.clone(),
+                    quantity: g.quantity.clone(),
+                    value: guard_values[i],
+                    partial: Box::new(partial),
+                });
+            }
+        }
         for (c, &v) in columns.iter_mut().zip(&out) {
             c.push(v);
         }
     }
     let final_state = states.last().cloned().unwrap_or_default();
-    Ok(SimResult {
+    let result = SimResult {
         time,
         names: names.clone(),
         units: units_of(dae, names),
@@ -189,5 +233,13 @@ pub fn simulate_from(
         events,
         final_state,
         final_p: current.p,
-    })
+    };
+    match failure {
+        None => Ok(result),
+        Some(source) => Err(sys.interrupted_or(SimError::Solve {
+            t: solve_error_time(&source),
+            source,
+            partial: Box::new(result),
+        })),
+    }
 }

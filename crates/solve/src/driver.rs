@@ -88,8 +88,18 @@ pub fn simulate<S: DaeSystem + ?Sized>(
     y0: Vec<f64>,
     opts: &SolverOptions,
 ) -> Result<Solution, SolveError> {
+    simulate_keeping(sys, y0, opts).map_err(|failed| failed.error)
+}
+
+/// [`simulate`], keeping on failure the rows computed before it: the output rows up to the
+/// last accepted step, the statistics and the events handled ([`Failed::partial`]).
+pub fn simulate_keeping<S: DaeSystem + ?Sized>(
+    sys: &S,
+    y0: Vec<f64>,
+    opts: &SolverOptions,
+) -> Result<Solution, Failed> {
     let start = Instant::now();
-    validate(sys, &y0, opts)?;
+    validate(sys, &y0, opts).map_err(Failed::from)?;
     let _ftz = (std::env::var_os("KIRCHHOFF_KEEP_SUBNORMALS").is_none()).then(FlushDenormals::new);
     // a panic inside the integrator library is reported as a numerical failure, never passed on
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -105,18 +115,40 @@ pub fn simulate<S: DaeSystem + ?Sized>(
         }
     }));
     let mut solution = match outcome {
-        Ok(r) => r?,
+        Ok(Ok(solution)) => solution,
+        Ok(Err(mut failed)) => {
+            failed.partial.stats.wall_time = start.elapsed();
+            return Err(failed);
+        }
         Err(payload) => {
             let cause = payload
                 .downcast_ref::<String>()
                 .cloned()
                 .or_else(|| payload.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "unknown".into());
-            return Err(SolveError::SolverPanic { cause });
+            // the rows of a run whose integrator panicked are not recoverable
+            return Err(SolveError::SolverPanic { cause }.into());
         }
     };
     solution.stats.wall_time = start.elapsed();
     Ok(solution)
+}
+
+/// A failed run: why, and what was computed before it.
+#[derive(Debug, Clone)]
+pub struct Failed {
+    pub error: SolveError,
+    /// The output rows up to the failure (empty when it failed before the first step).
+    pub partial: Box<Solution>,
+}
+
+impl From<SolveError> for Failed {
+    fn from(error: SolveError) -> Self {
+        Failed {
+            error,
+            partial: Box::default(),
+        }
+    }
 }
 
 fn validate<S: DaeSystem + ?Sized>(
@@ -286,10 +318,10 @@ fn newton_nonzeros(nd: usize, pattern: &[(usize, usize)]) -> usize {
 /// Integrates with backend `M`; `pattern` is the system's validated Jacobian pattern.
 fn run<S, M>(
     sys: &S,
-    mut y: Vec<f64>,
+    y: Vec<f64>,
     pattern: Vec<(usize, usize)>,
     opts: &SolverOptions,
-) -> Result<Solution, SolveError>
+) -> Result<Solution, Failed>
 where
     S: DaeSystem + ?Sized,
     M: Backend,
@@ -311,7 +343,8 @@ where
         return Err(SolveError::StructurallySingular {
             part: "Newton matrix",
             equations: unmatched.iter().map(|&r| sys.state_name(r)).collect(),
-        });
+        }
+        .into());
     }
     let nominal = sys.nominal();
     check_nominal(sys, &nominal)?;
@@ -335,6 +368,41 @@ where
     let problem = problem;
 
     let mut drv = Driver::<S, M>::new(sys, opts, pattern, atol);
+    let integrated = integrate(&mut drv, &problem, y);
+    let counters = &problem.eqn.counters;
+    drv.stats.rhs_evals += counters.rhs.get();
+    drv.stats.jacobian_evals += counters.jacobian.get();
+    drv.stats.root_evals += counters.roots.get();
+    let solution = Solution {
+        time: drv.out_t,
+        states: drv.out_y,
+        stats: drv.stats,
+        events: drv.events,
+    };
+    match integrated {
+        Ok(()) => Ok(solution),
+        Err(error) => Err(Failed {
+            error,
+            partial: Box::new(solution),
+        }),
+    }
+}
+
+/// The segments between events, each with a fresh diffsol solver, until `t_end`; the rows go
+/// into `drv`, which keeps them whether this ends well or not.
+fn integrate<'s, S, M>(
+    drv: &mut Driver<'s, S, M>,
+    problem: &OdeSolverProblem<SystemEquations<'s, S, M>>,
+    mut y: Vec<f64>,
+) -> Result<(), SolveError>
+where
+    S: DaeSystem + ?Sized,
+    M: Backend,
+    M::V: DefaultDenseMatrix<T = f64, C = M::C>,
+    for<'b> &'b M::V: VectorRef<M::V>,
+    for<'b> &'b M: MatrixRef<M>,
+{
+    let opts = drv.opts;
     drv.initialise(&mut y)?;
     let mut t = opts.t_start;
     let mut fired: Vec<(usize, f64)> = Vec::new();
@@ -348,8 +416,7 @@ where
         let outcome = match opts.method {
             Method::Esdirk34 => {
                 let order = Tableau::<f64>::esdirk34().order();
-                let state: RkState<M::V> =
-                    drv.state(&problem, &y, t, h, order, &fired, crossing)?;
+                let state: RkState<M::V> = drv.state(problem, &y, t, h, order, &fired, crossing)?;
                 let solver = problem
                     .esdirk34_solver::<M::LS>(state)
                     .map_err(setup_error)?;
@@ -357,8 +424,7 @@ where
             }
             Method::TrBdf2 => {
                 let order = Tableau::<f64>::tr_bdf2().order();
-                let state: RkState<M::V> =
-                    drv.state(&problem, &y, t, h, order, &fired, crossing)?;
+                let state: RkState<M::V> = drv.state(problem, &y, t, h, order, &fired, crossing)?;
                 let solver = problem
                     .tr_bdf2_solver::<M::LS>(state)
                     .map_err(setup_error)?;
@@ -366,13 +432,12 @@ where
             }
             Method::Tsit45 => {
                 let order = Tableau::<f64>::tsit45().order();
-                let state: RkState<M::V> =
-                    drv.state(&problem, &y, t, h, order, &fired, crossing)?;
+                let state: RkState<M::V> = drv.state(problem, &y, t, h, order, &fired, crossing)?;
                 let solver = problem.tsit45_solver(state).map_err(setup_error)?;
                 drv.segment(solver)?
             }
             Method::Bdf => {
-                let state: BdfState<M::V> = drv.state(&problem, &y, t, h, 1, &fired, crossing)?;
+                let state: BdfState<M::V> = drv.state(problem, &y, t, h, 1, &fired, crossing)?;
                 let solver = problem.bdf_solver::<M::LS>(state).map_err(setup_error)?;
                 drv.segment(solver)?
             }
@@ -393,16 +458,7 @@ where
             }
         }
     }
-    let counters = &problem.eqn.counters;
-    drv.stats.rhs_evals += counters.rhs.get();
-    drv.stats.jacobian_evals += counters.jacobian.get();
-    drv.stats.root_evals += counters.roots.get();
-    Ok(Solution {
-        time: drv.out_t,
-        states: drv.out_y,
-        stats: drv.stats,
-        events: drv.events,
-    })
+    Ok(())
 }
 
 /// State of a run that outlives the individual diffsol solvers.

@@ -55,7 +55,7 @@ mod solution;
 mod structure;
 mod system;
 
-pub use driver::simulate;
+pub use driver::{simulate, simulate_keeping, Failed};
 pub use error::{EventError, NewtonFailure, SolveError};
 pub use initial::{consistent_initial, NewtonInfo};
 pub use options::{LinearAlgebra, Method, ParseOptionError, SolverOptions, DENSE_MAX_STATES};

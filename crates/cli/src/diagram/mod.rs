@@ -614,10 +614,7 @@ fn write_png(path: &Path, s: &Scene) -> Result<(), CliError> {
 }
 
 fn write_text(path: &Path, text: &str) -> Result<(), CliError> {
-    std::fs::write(path, text).map_err(|e| CliError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })
+    crate::output::write_file(path, text)
 }
 
 pub fn command(args: DiagramArgs) -> Result<(), CliError> {
@@ -630,10 +627,10 @@ pub fn command(args: DiagramArgs) -> Result<(), CliError> {
                 message: "needs --out FILE.svg (the PNG is written beside it)".into(),
             });
         }
-        print!("{}", s.to_svg());
+        crate::output::out!("{}", s.to_svg())?;
         return Ok(());
     };
-    crate::simulate::refuse_overwrite("--out", out, &args.model)?;
+    crate::simulate::refuse_overwrite_inputs("--out", out, &model)?;
     match out.extension().and_then(|e| e.to_str()) {
         Some("svg") => {
             write_text(out, &s.to_svg())?;

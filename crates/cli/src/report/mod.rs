@@ -250,18 +250,15 @@ pub fn command(args: ReportArgs) -> Result<(), CliError> {
             ),
         });
     }
-    crate::simulate::refuse_overwrite("--out", &args.out, &args.model)?;
     let (model, mut dae) = crate::load(&args.model)?;
+    crate::simulate::refuse_overwrite_inputs("--out", &args.out, &model)?;
     dae.set_params(&crate::simulate::parse_overrides_for(&dae, &args.set)?)?;
     if let Some(outs) = &model.outputs {
         kirchhoff_sim::check_output_names(&dae, outs)?;
     }
     let data = gather(&args, &model, &dae)?;
     let html = page::html(&data, args.expand);
-    std::fs::write(&args.out, html).map_err(|e| CliError::Io {
-        path: args.out.display().to_string(),
-        message: e.to_string(),
-    })
+    crate::output::write_file(&args.out, html)
 }
 
 #[cfg(test)]

@@ -19,6 +19,7 @@ mod equilibrium;
 mod freqresp;
 mod linear;
 mod modes;
+pub mod orbit;
 mod sweep;
 
 pub use balance::balance;
@@ -50,4 +51,20 @@ pub enum AnalysisError {
     Eigen { message: String },
     #[error("{what} is not finite at the operating point (in {equations}): a parameter makes the model singular there (a zero or vanishingly small mass, volume or stiffness?)")]
     NonFinite { what: String, equations: String },
+    #[error("the algebraic unknowns ({unknowns}) could not be solved for along the orbit (Newton did not converge in 50 iterations)")]
+    OrbitAlgebraic { unknowns: String },
+    #[error("the derivatives of the states are not finite along the orbit (states {states})")]
+    OrbitNonFinite { states: String },
+    #[error(
+        "the orbit integration failed at t = {t:.6e} s after the start of the period: {cause}"
+    )]
+    OrbitIntegration { t: f64, cause: String },
+    #[error("the flow did not return to its start's hyperplane within {horizon} s: no period estimate (give the period, or a longer horizon)")]
+    NoReturn { horizon: f64 },
+    #[error("the shooting Newton matrix is singular at iteration {iteration} (a second multiplier 1: a conserved quantity, or not an isolated orbit)")]
+    OrbitSingular { iteration: usize },
+    #[error("no periodic orbit found: after {iterations} Newton iterations the largest scaled mismatch |x(T) - x(0)|/nominal is {residual:.3e}")]
+    NoOrbit { iterations: usize, residual: f64 },
+    #[error("the state matrix has no oscillatory eigenvalue pair: not a Hopf point")]
+    NoOscillatoryPair,
 }

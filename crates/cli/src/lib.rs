@@ -15,6 +15,7 @@ pub mod flags;
 pub mod fuzz_entry;
 mod library;
 pub mod linear;
+pub mod orbit;
 mod plot;
 pub mod post;
 pub mod report;
@@ -265,6 +266,8 @@ pub enum Command {
     Freqresp(linear::FreqrespArgs),
     /// Sweep one or two parameters: modes at each point's equilibrium.
     Sweep(linear::SweepArgs),
+    /// A periodic orbit (limit cycle) by shooting: period, Floquet multipliers, one period.
+    Orbit(orbit::OrbitArgs),
     /// List the component library, or describe one component.
     Library {
         /// A component type such as translational.Mass.
@@ -353,6 +356,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             with,
         } => library::command(type_name, json, markdown, &with),
         Command::Sweep(args) => linear::sweep_command(args),
+        Command::Orbit(args) => orbit::command(args),
         Command::Spectrum(args) => post::spectrum_command(args),
         Command::Metrics(args) => post::metrics_command(args),
         Command::Diagram(args) => diagram::command(args),

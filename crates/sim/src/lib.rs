@@ -16,6 +16,8 @@
 //!
 //! * [`sweep`]: modes over one or two swept parameters, each point's equilibrium found by
 //!   continuation or from its own transient's state;
+//! * [`orbit`]: periodic orbits (limit cycles) by shooting, started from a settled transient
+//!   or from the cycle predicted at a Hopf point, with one period of chosen variables;
 //! * [`check`]: what `simulate` would refuse, found without running, and the system's size;
 //! * [`equations_text`]: the flattened and simplified equations as text.
 //!
@@ -28,6 +30,7 @@ mod check;
 mod error;
 mod library;
 mod options;
+pub mod orbit;
 mod point;
 mod run;
 mod sweep;

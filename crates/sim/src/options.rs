@@ -238,7 +238,7 @@ pub fn check_output_names(dae: &Dae, outs: &[Located<String>]) -> Result<(), Sim
     .map(|_| ())
 }
 
-fn check_names(
+pub(crate) fn check_names(
     dae: &Dae,
     names: impl Iterator<Item = (String, Origin)>,
 ) -> Result<Vec<String>, SimError> {

@@ -79,7 +79,7 @@ fn empty_result(names: &[String], dae: &Dae) -> SimResult {
     }
 }
 
-fn units_of(dae: &Dae, names: &[String]) -> Vec<String> {
+pub(crate) fn units_of(dae: &Dae, names: &[String]) -> Vec<String> {
     names
         .iter()
         .map(|n| dae.units.get(n).map(|d| d.to_string()).unwrap_or_default())

@@ -203,3 +203,60 @@ fn issue20_lyapunov_coefficient_of_the_normal_form() {
         "{amp} against {predicted}"
     );
 }
+
+/// The command: `kirchhoff orbit` on Van der Pol prints the period 6.663287 s and a stable
+/// verdict in JSON, and its CSV holds one closed period (last row = first row).
+#[test]
+fn issue20_cli_orbit_json_and_csv() {
+    let dir = std::env::temp_dir().join(format!("kirchhoff-issue20-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("vdp.csv");
+    let csv_arg = csv.to_str().unwrap();
+    let run = crate::common::binary::kirchhoff(&[
+        "orbit",
+        VDP,
+        "--json",
+        "--samples",
+        "101",
+        "--out",
+        csv_arg,
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let period = v["period"].as_f64().unwrap();
+    assert!((period - 6.663287).abs() < 2e-6, "{period}");
+    assert_eq!(v["stable"], true);
+    assert_eq!(v["monodromy_exact"], true);
+    let max = v["variables"][0]["max"].as_f64().unwrap();
+    assert!((max - 2.00862).abs() < 1e-3, "{max}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 101);
+    assert!((rows[100][0] - period).abs() < 1e-12);
+    for k in 1..3 {
+        assert!((rows[0][k] - rows[100][k]).abs() < 1e-7, "the orbit closes");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Bad requests are refused naming the flag: a negative period, an unknown variable, and a
+/// Hopf start on the side of the Hopf point where no small cycle exists.
+#[test]
+fn issue20_cli_orbit_errors_name_the_flag() {
+    use crate::common::binary::expect_status;
+    expect_status(
+        &["orbit", VDP, "--period", "-1"],
+        1,
+        &["--period", "positive"],
+    );
+    expect_status(&["orbit", VDP, "--vars", "osc.q"], 1, &["osc.q"]);
+    expect_status(
+        &["orbit", SL, "--from-hopf", "--set", "mu=-0.01"],
+        1,
+        &["--from-hopf", "no small cycle", "Re λ = -1.0000e-2"],
+    );
+}

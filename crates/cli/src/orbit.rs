@@ -19,7 +19,7 @@ pub struct OrbitArgs {
     #[arg(long)]
     pub from_hopf: bool,
     /// A first guess of the period (default: the flow's first return, or 2π/ω at a Hopf point).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub period: Option<String>,
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,

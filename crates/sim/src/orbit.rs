@@ -4,7 +4,7 @@
 //! variables with their statistics.
 
 use kirchhoff_analysis::orbit::{
-    estimate_period, lyapunov_coefficient, periodic_orbit, stats, HopfNormalForm, Orbit,
+    estimate_period, lyapunov_coefficient, period_stats, periodic_orbit, HopfNormalForm, Orbit,
     OrbitOptions, VariableStats,
 };
 use kirchhoff_analysis::{equilibrium, AnalysisError, EquilibriumOptions};
@@ -146,7 +146,7 @@ pub fn orbit(model: &Model, dae: &Dae, req: &OrbitRequest) -> Result<OrbitReport
     let stats = names
         .iter()
         .zip(&columns)
-        .map(|(n, c)| stats(n, &orbit.time, c))
+        .map(|(n, c)| period_stats(n, &orbit.time, c))
         .collect();
     let switching = switching_relations(dae, &orbit, &p, opts.t0);
     Ok(OrbitReport {

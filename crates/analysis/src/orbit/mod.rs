@@ -125,6 +125,33 @@ pub fn stats(name: &str, t: &[f64], v: &[f64]) -> VariableStats {
     }
 }
 
+/// [`stats`] over one period sampled uniformly with both ends (`v[0] = v[n−1]`), the
+/// extremes refined by the parabola through the extreme sample and its two neighbours
+/// (wrapping round the period), so that a peak between samples is not cut off.
+pub fn period_stats(name: &str, t: &[f64], v: &[f64]) -> VariableStats {
+    let mut s = stats(name, t, v);
+    let n = v.len();
+    if n < 4 {
+        return s;
+    }
+    let refine = |k: usize| {
+        let prev = if k == 0 { v[n - 2] } else { v[k - 1] };
+        let next = if k == n - 1 { v[1] } else { v[k + 1] };
+        let curv = prev - 2.0 * v[k] + next;
+        if curv == 0.0 {
+            return v[k];
+        }
+        // vertex of the parabola through (−1, prev), (0, v_k), (1, next)
+        v[k] - (next - prev).powi(2) / (8.0 * curv)
+    };
+    let argmax = (0..n).max_by(|&a, &b| v[a].total_cmp(&v[b])).unwrap_or(0);
+    let argmin = (0..n).min_by(|&a, &b| v[a].total_cmp(&v[b])).unwrap_or(0);
+    s.max = refine(argmax).max(s.max);
+    s.min = refine(argmin).min(s.min);
+    s.amplitude = 0.5 * (s.max - s.min);
+    s
+}
+
 fn tolerances(opts: &OrbitOptions) -> FlowTolerances {
     FlowTolerances {
         rtol: opts.rtol,
@@ -318,6 +345,24 @@ mod tests {
 
     /// A rotation by 2π in the plane plus a contraction of a third direction by e^(−1):
     /// multipliers 1, 1 (double) and e^(−1); one of the unit ones is marked trivial.
+    /// A cosine sampled at 21 points whose peak falls between two samples: the parabola
+    /// recovers the peak 1 to O(h⁴) where the samples miss it by 1 − cos(π/20) = 1.2e-2.
+    #[test]
+    fn issue20_period_stats_refine_a_peak_between_samples() {
+        let n = 21;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 / (n - 1) as f64).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|t| (2.0 * std::f64::consts::PI * (t - 0.025)).cos())
+            .collect();
+        let s = period_stats("v", &t, &v);
+        assert!(
+            (s.max - 1.0).abs() < 1e-3 && (s.min + 1.0).abs() < 1e-3,
+            "{s:?}"
+        );
+        assert!(stats("v", &t, &v).max < 0.99);
+    }
+
     #[test]
     fn issue20_floquet_marks_the_unit_multiplier() {
         let m = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 1.0]);

@@ -144,12 +144,26 @@ pub fn command(args: OrbitArgs) -> Result<(), CliError> {
             &columns,
         )?;
     }
-    if args.json {
-        println!("{}", to_json(&report));
-    } else {
-        print_text(&report);
+    if !report.switching.is_empty() {
+        eprintln!(
+            "warning: relations switch along the orbit ({}): the flow is integrated through them as smooth, the monodromy has no saltation terms (multipliers approximate)",
+            report.switching.join("; ")
+        );
     }
-    Ok(())
+    let text = if args.json {
+        format!("{}\n", to_json(&report))
+    } else {
+        text_report(&report)
+    };
+    // a reader that stops reading (`| head`) ends the output, not the command
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Io {
+            path: "standard output".into(),
+            message: e.to_string(),
+        }),
+        _ => Ok(()),
+    }
 }
 
 fn write_csv(path: &std::path::Path, r: &OrbitReport) -> Result<(), CliError> {
@@ -208,11 +222,14 @@ fn to_json(r: &OrbitReport) -> serde_json::Value {
     })
 }
 
-fn print_text(r: &OrbitReport) {
+fn text_report(r: &OrbitReport) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
     let o = &r.orbit;
     if let Some(h) = &r.hopf {
         let nf = &h.normal_form;
-        println!(
+        let _ = writeln!(
+            out,
             "Hopf analysis: ω = {:.6e} rad/s ({:.6e} Hz), Re λ = {:.3e} 1/s, l1 = {:.6e} ({}), predicted radius {:.3e}",
             nf.omega,
             nf.omega / (2.0 * std::f64::consts::PI),
@@ -222,7 +239,8 @@ fn print_text(r: &OrbitReport) {
             h.radius
         );
     }
-    println!(
+    let _ = writeln!(
+            out,
         "periodic orbit: T = {:.9e} s ({:.6e} Hz), {}; {} Newton iterations, mismatch {:.2e}, {} steps per period",
         o.period,
         1.0 / o.period,
@@ -231,9 +249,13 @@ fn print_text(r: &OrbitReport) {
         o.residual,
         o.steps
     );
-    println!("Floquet multipliers (|μ| < 1 for every non-trivial one: stable):");
+    let _ = writeln!(
+        out,
+        "Floquet multipliers (|μ| < 1 for every non-trivial one: stable):"
+    );
     for m in &o.multipliers {
-        println!(
+        let _ = writeln!(
+            out,
             "  {:>14.6e} {:+.6e}i   |μ| = {:.6e}{}",
             m.re,
             m.im,
@@ -245,7 +267,8 @@ fn print_text(r: &OrbitReport) {
             }
         );
     }
-    println!(
+    let _ = writeln!(
+        out,
         "  {:40} {:>13} {:>13} {:>13} {:>13} {:>13}",
         "variable", "min", "max", "mean", "rms", "amplitude"
     );
@@ -255,15 +278,11 @@ fn print_text(r: &OrbitReport) {
         } else {
             format!("{} [{u}]", s.name)
         };
-        println!(
+        let _ = writeln!(
+            out,
             "  {:40} {:>13.5e} {:>13.5e} {:>13.5e} {:>13.5e} {:>13.5e}",
             name, s.min, s.max, s.mean, s.rms, s.amplitude
         );
     }
-    if !r.switching.is_empty() {
-        eprintln!(
-            "warning: relations switch along the orbit ({}): the flow is integrated through them as smooth, the monodromy has no saltation terms (multipliers approximate)",
-            r.switching.join("; ")
-        );
-    }
+    out
 }

@@ -237,8 +237,8 @@ fn issue20_cli_orbit_json_and_csv() {
         .collect();
     assert_eq!(rows.len(), 101);
     assert!((rows[100][0] - period).abs() < 1e-12);
-    for k in 1..3 {
-        assert!((rows[0][k] - rows[100][k]).abs() < 1e-7, "the orbit closes");
+    for (a, b) in rows[0][1..].iter().zip(&rows[100][1..]) {
+        assert!((a - b).abs() < 1e-7, "the orbit closes: {a} and {b}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

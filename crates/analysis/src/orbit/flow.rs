@@ -9,7 +9,9 @@
 //! The flow and its sensitivity `Φ = ∂ξ(t)/∂ξ(0)` are integrated together by the
 //! Dormand–Prince 5(4) pair (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.5) with
 //! `Φ̇ = Ã(ξ)·Φ`, `Φ(0) = I`: the monodromy matrix is Φ(T), exact up to the integration
-//! tolerance (no finite differences). The step size is controlled on ξ and Φ together.
+//! tolerance (no finite differences). The step size is controlled on ξ alone and Φ takes the
+//! same steps (Bock's internal differentiation: Φ is then the exact derivative of the
+//! discrete flow the shooting Newton iterates on, which is what its convergence needs).
 
 use kirchhoff_flatten::Dae;
 use nalgebra::{DMatrix, DVector};
@@ -350,13 +352,6 @@ pub fn integrate(
             let e: f64 = (0..7).map(|s| E[s] * k[s][i]).sum::<f64>() * h;
             let sc = tol.rtol * (1.0 + xi[i].abs().max(stage[i].abs()));
             err = err.max((e / sc).abs());
-        }
-        if variational {
-            for idx in 0..n * m {
-                let e: f64 = (0..7).map(|s| E[s] * kp[s][idx]).sum::<f64>() * h;
-                let sc = tol.rtol * (1.0 + phi[idx].abs().max(stage_phi[idx].abs()));
-                err = err.max((e / sc).abs());
-            }
         }
         if !err.is_finite() {
             return Err(AnalysisError::OrbitIntegration {

@@ -260,3 +260,50 @@ fn issue20_cli_orbit_errors_name_the_flag() {
         &["--from-hopf", "no small cycle", "Re λ = -1.0000e-2"],
     );
 }
+
+/// sinou's whirl (models/brakes/sinou_whirl.json, 30 states): just past the Hopf point of
+/// the whirl mode (μ = 0.4345 by `sweep --refine-hopf`), l₁ < 0 (supercritical) and the
+/// shooting, started on the predicted cycle, finds a stable cycle at the whirl frequency.
+/// The same cycle run as a transient through the hybrid runtime of `simulate` (ESDIRK34,
+/// another integrator) for five periods from the orbit's start keeps its amplitude to 1 %
+/// and returns to its start after each period.
+#[test]
+fn issue20_sinou_whirl_cycle_past_its_hopf_point() {
+    use kirchhoff::sim::orbit::{orbit, OrbitRequest, OrbitStart};
+    let (model, dae) = load_with("models/brakes/sinou_whirl.json", &[("mu", 0.44)]);
+    let req = OrbitRequest {
+        start: OrbitStart::FromHopf,
+        period: None,
+        vars: Some(vec!["ths.phi".into()]),
+        options: OrbitOptions::default(),
+    };
+    let r = orbit(&model, &dae, &req).expect("the whirl cycle");
+    let h = r.hopf.as_ref().unwrap();
+    assert!(h.normal_form.supercritical(), "{:?}", h.normal_form.l1);
+    let f = 1.0 / r.orbit.period;
+    assert!((f - h.normal_form.omega / (2.0 * PI)).abs() < 0.01 * f, "{f} Hz");
+    assert!(r.orbit.stable && r.switching.is_empty());
+    let amp = r.stats[0].amplitude;
+    let t = r.orbit.period;
+    let request = kirchhoff::sim::SimRequest {
+        t_end: Some(5.0 * t),
+        output_interval: Some(t / 400.0),
+        outputs: Some(vec!["ths.phi".into()]),
+        rtol: Some(1e-9),
+        atol: Some(1e-9),
+        ..Default::default()
+    };
+    let opts = request.resolve(&model, &dae).unwrap();
+    let sim = kirchhoff::sim::simulate_from(&dae, &opts, Some(r.orbit.y0.clone()), None).unwrap();
+    let phi = sim.column("ths.phi").unwrap();
+    let last: Vec<f64> = phi[phi.len() - 401..].to_vec();
+    let hi = last.iter().copied().fold(f64::MIN, f64::max);
+    let lo = last.iter().copied().fold(f64::MAX, f64::min);
+    let transient_amp = 0.5 * (hi - lo);
+    assert!(
+        (transient_amp - amp).abs() < 0.01 * amp,
+        "transient amplitude {transient_amp} against the orbit's {amp}"
+    );
+    let back = (phi[phi.len() - 1] - phi[0]).abs();
+    assert!(back < 0.01 * amp, "after five periods ths.phi is back within {back}");
+}

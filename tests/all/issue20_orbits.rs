@@ -281,7 +281,10 @@ fn issue20_sinou_whirl_cycle_past_its_hopf_point() {
     let h = r.hopf.as_ref().unwrap();
     assert!(h.normal_form.supercritical(), "{:?}", h.normal_form.l1);
     let f = 1.0 / r.orbit.period;
-    assert!((f - h.normal_form.omega / (2.0 * PI)).abs() < 0.01 * f, "{f} Hz");
+    assert!(
+        (f - h.normal_form.omega / (2.0 * PI)).abs() < 0.01 * f,
+        "{f} Hz"
+    );
     assert!(r.orbit.stable && r.switching.is_empty());
     let amp = r.stats[0].amplitude;
     let t = r.orbit.period;
@@ -305,5 +308,8 @@ fn issue20_sinou_whirl_cycle_past_its_hopf_point() {
         "transient amplitude {transient_amp} against the orbit's {amp}"
     );
     let back = (phi[phi.len() - 1] - phi[0]).abs();
-    assert!(back < 0.01 * amp, "after five periods ths.phi is back within {back}");
+    assert!(
+        back < 0.01 * amp,
+        "after five periods ths.phi is back within {back}"
+    );
 }

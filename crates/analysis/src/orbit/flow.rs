@@ -91,6 +91,18 @@ impl<'a> Flow<'a> {
         }
     }
 
+    /// The rows F at the current solver vector into `rows`.
+    fn eval_rows(&mut self) {
+        self.dae.rhs(
+            self.t0,
+            &self.y,
+            self.p,
+            None,
+            &mut self.regs,
+            &mut self.rows,
+        );
+    }
+
     fn assemble_jacobian(&mut self) {
         self.dae.jacobian(
             self.t0,
@@ -114,14 +126,7 @@ impl<'a> Flow<'a> {
         let na = self.alg.len();
         let nd = self.dae.n_diff;
         for _ in 0..50 {
-            self.dae.rhs(
-                self.t0,
-                &self.y,
-                self.p,
-                None,
-                &mut self.regs,
-                &mut self.rows,
-            );
+            self.eval_rows();
             let g = DVector::from_iterator(na, self.rows[nd..].iter().copied());
             let converged = g
                 .iter()
@@ -167,14 +172,7 @@ impl<'a> Flow<'a> {
         self.evaluations += 1;
         self.set_state(xi);
         self.solve_algebraic()?;
-        self.dae.rhs(
-            self.t0,
-            &self.y,
-            self.p,
-            None,
-            &mut self.regs,
-            &mut self.rows,
-        );
+        self.eval_rows();
         for (k, &i) in self.active.iter().enumerate() {
             out[k] = self.rows[i] / self.scale[k];
         }

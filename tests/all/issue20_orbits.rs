@@ -275,11 +275,17 @@ fn issue20_sinou_whirl_cycle_past_its_hopf_point() {
         start: OrbitStart::FromHopf,
         period: None,
         vars: Some(vec!["ths.phi".into()]),
+        hopf_param: Some("mu".into()),
         options: OrbitOptions::default(),
     };
     let r = orbit(&model, &dae, &req).expect("the whirl cycle");
     let h = r.hopf.as_ref().unwrap();
     assert!(h.normal_form.supercritical(), "{:?}", h.normal_form.l1);
+    // the Hopf point the law extrapolates to is the one `sweep --refine-hopf` bisects to
+    // (0.43455, to 1e-4 of the range [0, 1])
+    let law = h.law.as_ref().expect("the amplitude law with hopf_param");
+    assert!(law.dre_dparam > 0.0, "unstable above");
+    assert!((law.hopf_value - 0.43455).abs() < 2e-4, "{law:?}");
     let f = 1.0 / r.orbit.period;
     assert!(
         (f - h.normal_form.omega / (2.0 * PI)).abs() < 0.01 * f,
@@ -312,4 +318,44 @@ fn issue20_sinou_whirl_cycle_past_its_hopf_point() {
         back < 0.01 * amp,
         "after five periods ths.phi is back within {back}"
     );
+}
+
+/// The amplitude law at a Hopf point: for Stuart–Landau with a = −4 the critical pair has
+/// Re λ = μ, so dRe λ/dμ = 1, the Hopf point is μ = 0 and the cycle's amplitude is
+/// √(μ/|a|) = 0.5·√μ on x; the command reports these from μ = 0.01 alone.
+#[test]
+fn issue20_cli_hopf_amplitude_law() {
+    let run = crate::common::binary::kirchhoff(&[
+        "orbit",
+        SL,
+        "--from-hopf",
+        "--param",
+        "mu",
+        "--set",
+        "mu=0.01",
+        "--set",
+        "a=-4",
+        "--json",
+    ]);
+    assert_eq!(run.code, 0, "{}", run.stderr);
+    let v: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let law = &v["hopf"]["amplitude_law"];
+    assert!(
+        (law["dre_dparam"].as_f64().unwrap() - 1.0).abs() < 1e-6,
+        "{law}"
+    );
+    assert!(law["hopf_value"].as_f64().unwrap().abs() < 1e-9, "{law}");
+    let slope = law["slopes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["state"] == "osc.x")
+        .unwrap()["slope"]
+        .as_f64()
+        .unwrap();
+    assert!((slope - 0.5).abs() < 1e-6, "{slope}");
+    assert_eq!(v["hopf"]["kind"], "supercritical");
+    // and the orbit found has that amplitude, 0.05, to the normal form's O(μ) accuracy
+    let amp = v["variables"][0]["amplitude"].as_f64().unwrap();
+    assert!((amp - 0.05).abs() < 1e-3 * 0.05, "{amp}");
 }

@@ -18,6 +18,10 @@ pub struct OrbitArgs {
     /// equilibrium at the current parameters (just past a Hopf point of `sweep --refine-hopf`).
     #[arg(long)]
     pub from_hopf: bool,
+    /// With --from-hopf: the bifurcation parameter, for dRe λ/dNAME, the Hopf point and the
+    /// amplitude law A ≈ slope·√|NAME − NAME_H|.
+    #[arg(long, value_name = "NAME", requires = "from_hopf")]
+    pub param: Option<String>,
     /// A first guess of the period (default: the flow's first return, or 2π/ω at a Hopf point).
     #[arg(long, allow_hyphen_values = true)]
     pub period: Option<String>,
@@ -104,6 +108,7 @@ pub fn command(args: OrbitArgs) -> Result<(), CliError> {
         start,
         period: time_flag("--period", &args.period)?,
         vars: args.vars.clone(),
+        hopf_param: args.param.clone(),
         options,
     };
     let report = orbit(&model, &dae, &req)?;
@@ -211,6 +216,11 @@ fn to_json(r: &OrbitReport) -> serde_json::Value {
             "radius": h.radius,
             "predicted_amplitudes": nf.states.iter().zip(&h.amplitudes)
                 .map(|(n, a)| serde_json::json!({"state": n, "amplitude": a})).collect::<Vec<_>>(),
+            "amplitude_law": h.law.as_ref().map(|l| serde_json::json!({
+                "param": l.param, "dre_dparam": l.dre_dparam, "hopf_value": l.hopf_value,
+                "slopes": nf.states.iter().zip(&l.slopes)
+                    .map(|(n, s)| serde_json::json!({"state": n, "slope": s})).collect::<Vec<_>>(),
+            })),
         })
     });
     serde_json::json!({
@@ -238,6 +248,27 @@ fn text_report(r: &OrbitReport) -> String {
             if nf.supercritical() { "supercritical" } else { "subcritical" },
             h.radius
         );
+        if let Some(l) = &h.law {
+            let (k, slope) = l
+                .slopes
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .map(|(k, s)| (k, *s))
+                .unwrap_or((0, f64::NAN));
+            let _ = writeln!(
+                out,
+                "  dRe λ/d{} = {:.6e}, Hopf point {} = {:.9e}; amplitude law (largest) {} ≈ {:.4e}·√|{} − {:.6e}|",
+                l.param,
+                l.dre_dparam,
+                l.param,
+                l.hopf_value,
+                nf.states.get(k).map(String::as_str).unwrap_or(""),
+                slope,
+                l.param,
+                l.hopf_value
+            );
+        }
     }
     let _ = writeln!(
             out,

@@ -35,6 +35,10 @@ pub struct OrbitRequest {
     pub period: Option<f64>,
     /// Variables to report; by default the model's outputs, else its states.
     pub vars: Option<Vec<String>>,
+    /// With `FromHopf`: the parameter whose Hopf point this is near; the report then gives
+    /// the rate σ' = dRe λ/dα, the Hopf point α_H ≈ α − Re λ/σ' and the amplitude law
+    /// `A_j ≈ slope_j·√|α − α_H|` ([`AmplitudeLaw`]).
+    pub hopf_param: Option<String>,
     pub options: OrbitOptions,
 }
 
@@ -75,6 +79,18 @@ pub struct HopfStart {
     pub radius: f64,
     /// Its predicted half peak-to-peak amplitude on each state (names as the normal form's).
     pub amplitudes: Vec<f64>,
+    /// With a Hopf parameter: its name, σ' = dRe λ/dα, the Hopf point α_H and per state the
+    /// slope of the amplitude law `A_j ≈ slope_j·√|α − α_H|`.
+    pub law: Option<AmplitudeLaw>,
+}
+
+/// The square-root amplitude law of the cycles born at a Hopf point.
+#[derive(Clone, Debug)]
+pub struct AmplitudeLaw {
+    pub param: String,
+    pub dre_dparam: f64,
+    pub hopf_value: f64,
+    pub slopes: Vec<f64>,
 }
 
 /// A found orbit with one period of the requested variables.
@@ -134,7 +150,7 @@ pub fn orbit(model: &Model, dae: &Dae, req: &OrbitRequest) -> Result<OrbitReport
             (y, p, guess, None)
         }
         OrbitStart::FromHopf => {
-            let (y, h) = hopf_start(dae, &opts)?;
+            let (y, h) = hopf_start(dae, &opts, req.hopf_param.as_deref())?;
             let guess = req
                 .period
                 .unwrap_or(2.0 * std::f64::consts::PI / h.normal_form.omega);
@@ -171,7 +187,11 @@ fn default_vars(model: &Model, dae: &Dae) -> Vec<String> {
 }
 
 /// The equilibrium at the current parameters and the start on the predicted cycle.
-fn hopf_start(dae: &Dae, opts: &OrbitOptions) -> Result<(Vec<f64>, HopfStart), OrbitError> {
+fn hopf_start(
+    dae: &Dae,
+    opts: &OrbitOptions,
+    param: Option<&str>,
+) -> Result<(Vec<f64>, HopfStart), OrbitError> {
     let eq_opts = EquilibriumOptions {
         t: opts.t0,
         ..Default::default()
@@ -190,14 +210,68 @@ fn hopf_start(dae: &Dae, opts: &OrbitOptions) -> Result<(Vec<f64>, HopfStart), O
         }
     }
     let amplitudes = nf.q.iter().map(|q| 2.0 * radius * q.norm()).collect();
+    let law = match param {
+        Some(name) => Some(amplitude_law(dae, opts, name, &eq.y, &nf)?),
+        None => None,
+    };
     Ok((
         y,
         HopfStart {
             normal_form: nf,
             radius,
             amplitudes,
+            law,
         },
     ))
+}
+
+/// σ' by a central difference of the critical pair's real part over the parameter (each
+/// side's equilibrium continued from this one), and the amplitude law it gives:
+/// |z|² = −σ'(α − α_H)/(ω l₁), A_j = 2|q_j||z|.
+fn amplitude_law(
+    dae: &Dae,
+    opts: &OrbitOptions,
+    name: &str,
+    y_eq: &[f64],
+    nf: &HopfNormalForm,
+) -> Result<AmplitudeLaw, OrbitError> {
+    let i = *dae
+        .params
+        .by_name
+        .get(name)
+        .ok_or_else(|| SimError::UnknownParameter {
+            name: name.to_string(),
+            known: dae
+                .params
+                .by_name
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", "),
+        })? as usize;
+    let alpha = dae.p[i];
+    let delta = 1e-4 * alpha.abs().max(1e-3);
+    let mut re = [0.0; 2];
+    for (k, sign) in [1.0, -1.0].into_iter().enumerate() {
+        let p = kirchhoff_analysis::params_with(dae, &[name.to_string()], &[alpha + sign * delta])
+            .map_err(SimError::from)?;
+        let eq_opts = EquilibriumOptions {
+            t: opts.t0,
+            ..Default::default()
+        };
+        let eq = equilibrium(dae, &p, y_eq, &eq_opts).map_err(analysis("equilibrium"))?;
+        re[k] = lyapunov_coefficient(dae, &p, &eq.y, opts.t0)
+            .map_err(analysis("Hopf analysis"))?
+            .re;
+    }
+    let dre = (re[0] - re[1]) / (2.0 * delta);
+    let scale = (dre.abs() / (nf.omega * nf.l1.abs())).sqrt();
+    Ok(AmplitudeLaw {
+        param: name.to_string(),
+        dre_dparam: dre,
+        hopf_value: alpha - nf.re / dre,
+        slopes: nf.q.iter().map(|q| 2.0 * q.norm() * scale).collect(),
+    })
 }
 
 fn sample_columns(dae: &Dae, orbit: &Orbit, p: &[f64], names: &[String], t0: f64) -> Vec<Vec<f64>> {

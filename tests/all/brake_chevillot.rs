@@ -159,12 +159,10 @@ fn transient_from_equilibrium_grows_at_the_unstable_eigenvalue() {
             .map(|(t, v)| (*t, *v))
             .collect()
     };
-    let rms = |w: &[(f64, f64)]| {
-        let mean = w.iter().map(|p| p.1).sum::<f64>() / w.len() as f64;
-        (w.iter().map(|p| (p.1 - mean).powi(2)).sum::<f64>() / w.len() as f64).sqrt()
-    };
-    let (w1, w2) = (window(0.02, 0.03), window(0.03, 0.04));
-    let growth = (rms(&w2) / rms(&w1)).ln() / 0.01;
+    // the RMS of the fluctuation, time-weighted (`kirchhoff metrics`' std)
+    let rms = |a: f64, b: f64| common::brake::window_stats(&r, x, a, b).std;
+    let growth = (rms(0.03, 0.04) / rms(0.02, 0.03)).ln() / 0.01;
+    println!("S2_y grows at {growth:.1}/s, Re λ = {:.1}/s", top.re);
     assert!(
         (growth - top.re).abs() < 0.1 * top.re,
         "the response grows at Re λ = {:.1}/s of the {:.1} Hz mode; measured {growth:.1}/s",

@@ -122,19 +122,24 @@ fn more_guide_pin_drag_slows_the_caliper_creep() {
 fn larger_dtv_gives_larger_brake_torque_variation() {
     let (pp10, mean10) = torque_variation(&[("dtv", 10e-6)]);
     let (pp20, mean20) = torque_variation(&[("dtv", 20e-6)]);
-    let (pp40, _) = torque_variation(&[("dtv", 40e-6)]);
+    let (pp40, mean40) = torque_variation(&[("dtv", 40e-6)]);
+    println!("DTV 10/20/40 µm: pp {pp10:.1} / {pp20:.1} / {pp40:.1} N·m, mean {mean10:.1} / {mean20:.1} / {mean40:.1} N·m");
     assert!(
         pp20 > 1.3 * pp10 && pp40 > 1.3 * pp20,
         "BTV peak-to-peak grows with DTV: {pp10}, {pp20}, {pp40} N·m"
     );
+    // issue 19: time-weighted, the mean hardly moves with DTV (790.5 / 792.7 / 797.0 N·m);
+    // the row average's 796 / 803 / 818 came from event rows crowding at the torque peaks
     assert!(
-        (mean20 - mean10).abs() < 0.02 * mean20,
-        "the mean torque is set by the pressure, not by DTV: {mean10} vs {mean20}"
+        (mean40 - mean10).abs() < 0.015 * mean20,
+        "the mean torque is set by the pressure, not by DTV: {mean10} / {mean20} / {mean40} N·m"
     );
-    // 40 bar on a 54 mm piston, μ 0.4, R 0.11 m, two faces: about 800 N·m
+    // the clamp force is p_max·A_piston − F_slip = 40 bar · π(27 mm)² − 200 N = 8960.9 N on
+    // each face, μ 0.4 at R_eff 0.11 m on two faces: 2·μ·R·N = 788.6 N·m
+    let by_hand = 2.0 * 0.4 * 0.11 * (40e5 * std::f64::consts::PI * 0.027f64.powi(2) - 200.0);
     assert!(
-        (700.0..900.0).contains(&mean20),
-        "mean brake torque 2·μ·R·p·A ≈ 806 N·m: {mean20}"
+        (mean20 / by_hand - 1.0).abs() < 0.01,
+        "mean brake torque 2·μ·R·(p·A − F_slip) = {by_hand:.1} N·m: {mean20}"
     );
 }
 
@@ -142,6 +147,10 @@ fn larger_dtv_gives_larger_brake_torque_variation() {
 fn runout_gives_less_torque_variation_than_dtv_of_the_same_amplitude() {
     let (pp_dtv, _) = torque_variation(&[]);
     let (pp_runout, _) = torque_variation(&[("phase_in", 0.0)]);
+    println!(
+        "run-out {pp_runout:.1} vs DTV {pp_dtv:.1} N·m: {:.0} %",
+        100.0 * pp_runout / pp_dtv
+    );
     // the caliper, held back by its pin drag, cannot simply follow an in-phase wobble
     assert!(
         (0.3 * pp_dtv..0.9 * pp_dtv).contains(&pp_runout),

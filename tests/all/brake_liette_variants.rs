@@ -108,10 +108,11 @@ fn pad_forces(model: &str) -> ((f64, f64), (f64, f64)) {
 }
 
 #[test]
-fn the_moving_seal_equalises_the_mean_pad_forces_the_diaphragm_seal_does_not() {
-    // thesis §5.5 / Fig. 22
+fn issue19_both_seals_give_equal_mean_pad_forces_and_the_piston_side_varies_more() {
+    // thesis §5.5 / Fig. 22 (its higher mean N_pist with the diaphragm seal: see below)
     let ((pist_mean, pist_pp), (calp_mean, calp_pp)) =
         pad_forces("models/brakes/liette_moving_seal.json");
+    println!("pad forces, moving seal: mean {pist_mean:.1} vs {calp_mean:.1} N, pp {pist_pp:.1} vs {calp_pp:.1} N");
     assert!(
         (pist_mean - calp_mean).abs() < 0.005 * calp_mean,
         "moving seal: the mean N_pist and N_calp are nearly identical (friction is internal to piston and caliper): {pist_mean} vs {calp_mean} N"
@@ -121,9 +122,15 @@ fn the_moving_seal_equalises_the_mean_pad_forces_the_diaphragm_seal_does_not() {
         "moving seal: the vibratory part of N_pist is the larger: {pist_pp} vs {calp_pp} N"
     );
     let ((pist_mean, pist_pp), (calp_mean, calp_pp)) = pad_forces(BASE);
+    println!("pad forces, diaphragm seal: mean {pist_mean:.1} vs {calp_mean:.1} N, pp {pist_pp:.1} vs {calp_pp:.1} N");
+    // issue 19: time-weighted, the means are equal here too. The caliper's force balance
+    // makes N_pist − N_calp its inertia plus the pin force k_pin·x + d_pin·v; over a window
+    // its mean velocity and acceleration vanish and k_pin·x is a few newtons, so the mean
+    // pad forces cannot differ by the 3 % a row average showed (event rows crowd where
+    // the contact forces peak). The thesis's higher mean N_pist is not reproduced.
     assert!(
-        pist_mean > calp_mean * 1.01 && pist_pp > calp_pp,
-        "diaphragm seal: both the mean and the vibratory part of N_pist exceed N_calp (the seal's pressure force acts on the piston): mean {pist_mean} vs {calp_mean}, pp {pist_pp} vs {calp_pp} N"
+        (pist_mean - calp_mean).abs() < 0.005 * calp_mean && pist_pp > calp_pp,
+        "diaphragm seal: equal mean pad forces (caliper force balance), the vibratory part of N_pist the larger: mean {pist_mean} vs {calp_mean}, pp {pist_pp} vs {calp_pp} N"
     );
 }
 
@@ -156,6 +163,7 @@ fn an_accumulator_at_the_chamber_kills_the_coupled_mode_halves_the_torque_variat
             "{size} L: the ~20 Hz coupled mode is gone (the gas bag's compliance is ~500x the chamber's): {m:?}"
         );
         let (_, pp) = torque(model, &[], T_SETTLED, 1.0);
+        println!("{size} L accumulator: BTV pp {pp:.1} N·m vs {pp_base:.1} without");
         assert!(
             (0.3 * pp_base..0.65 * pp_base).contains(&pp) && pp < previous_pp,
             "{size} L: the torque variation after the ramp drops to about half, more with the larger bag: {pp} vs {pp_base} N·m without"
@@ -255,6 +263,7 @@ fn the_tutorial_variant_does_what_the_guide_says() {
     let (_, pp_base) = torque(BASE, &[], T_SETTLED, 1.0);
     let (_, pp_long_hose) = torque(BASE, &[("L_hose", 0.9)], T_SETTLED, 1.0);
     let (_, pp) = torque(MODEL, &[], T_SETTLED, 1.0);
+    println!("tutorial: BTV pp {pp:.1}, base {pp_base:.1}, 0.9 m hose {pp_long_hose:.1} N·m");
     assert!(
         pp < 0.6 * pp_base && pp < pp_long_hose,
         "the accumulator brings the torque variation well below the base's and the long hose's: {pp} vs {pp_base} and {pp_long_hose} N·m"

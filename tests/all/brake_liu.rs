@@ -441,13 +441,7 @@ fn torque_pulse_rings_the_rod_load_at_the_least_damped_mode() {
     // rod tension K_rod·e (the reaction on the rod matrix at the axle port)
     let rod: Vec<f64> = r.column("rod.p1.Q").expect("rod load").to_vec();
     // steady rod load after the ramp (paper Fig. 7, μ = 0.5, 360 psi: 28.2 kips)
-    let late: Vec<f64> = t
-        .iter()
-        .zip(&rod)
-        .filter(|(ti, _)| **ti >= 0.15)
-        .map(|(_, f)| *f)
-        .collect();
-    let steady = late.iter().sum::<f64>() / late.len() as f64 / LBF / 1000.0;
+    let steady = crate::common::brake::window_stats(&r, &rod, 0.15, 0.2).mean / LBF / 1000.0;
     assert!(
         (steady / 28.2 - 1.0).abs() < 0.03,
         "paper Fig. 7: steady rod load 28.2 kips at 360 psi, μ = 0.5; got {steady:.2} kips"

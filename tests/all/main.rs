@@ -25,6 +25,7 @@ mod issue14_expressions;
 mod issue14_tooling;
 mod issue17_views;
 mod issue18;
+mod issue19;
 mod jacobian_zoo;
 mod linear_analysis;
 mod models_zoo;

@@ -446,34 +446,7 @@ pub fn parse_window(spec: Option<&str>, time: &[f64]) -> Result<(f64, f64), CliE
 
 /// The piecewise-linear function through the samples at `t` (the right
 /// limit where a time repeats; the end values outside the data).
-pub fn interpolate(time: &[f64], x: &[f64], t: f64) -> f64 {
-    let i = time.partition_point(|&v| v <= t);
-    if i == 0 {
-        return x[0];
-    }
-    if i == time.len() {
-        return x[x.len() - 1];
-    }
-    // time[i] > t >= time[i-1], so the interval has a positive length
-    let w = (t - time[i - 1]) / (time[i] - time[i - 1]);
-    x[i - 1] + w * (x[i] - x[i - 1])
-}
-
-/// The samples of one column restricted to `[start, end]`, with the
-/// interpolated values at the two ends added.
-fn clip(time: &[f64], x: &[f64], start: f64, end: f64) -> (Vec<f64>, Vec<f64>) {
-    let mut t = vec![start];
-    let mut v = vec![interpolate(time, x, start)];
-    for (k, &tk) in time.iter().enumerate() {
-        if tk > start && tk < end {
-            t.push(tk);
-            v.push(x[k]);
-        }
-    }
-    t.push(end);
-    v.push(interpolate(time, x, end));
-    (t, v)
-}
+pub use kirchhoff_sim::stats::right_limit as interpolate;
 
 /// Median of the positive sample spacings inside the window (the bracketing
 /// interval when the window holds no sample).
@@ -512,48 +485,28 @@ pub fn resample(time: &[f64], x: &[f64], start: f64, dt: f64, n: usize) -> Vec<f
 
 // ----------------------------------------------------------------- metrics
 
-/// Time-weighted statistics of a piecewise-linear signal over its span.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Metrics {
-    pub mean: f64,
-    pub min: f64,
-    pub max: f64,
-    /// max − min
-    pub p2p: f64,
-    /// √(∫x² dt / T)
-    pub rms: f64,
-    /// √(∫(x − mean)² dt / T): the RMS of the fluctuation.
-    pub std: f64,
-}
+// The time-weighted statistics `metrics` prints are the sim crate's, shared with the tests
+// (trapezoid rule on the actual time stamps, event rows as left/right limits).
+use kirchhoff_sim::stats::window_stats;
 
-/// Trapezoid rule on the (possibly non-uniform) samples: with `T = t_n − t_0`,
-/// `mean = Σ ½(x_k + x_{k+1}) h_k / T`, `rms² = Σ ½(x_k² + x_{k+1}²) h_k / T`,
-/// `std² = Σ ½((x_k−mean)² + (x_{k+1}−mean)²) h_k / T`; min and max are those
-/// of the samples (the extremes of the piecewise-linear function).
-pub fn metrics(t: &[f64], x: &[f64]) -> Metrics {
-    let span = t[t.len() - 1] - t[0];
-    let trap = |f: &dyn Fn(f64) -> f64| -> f64 {
-        t.windows(2)
-            .zip(x.windows(2))
-            .map(|(tt, xx)| 0.5 * (f(xx[0]) + f(xx[1])) * (tt[1] - tt[0]))
-            .sum::<f64>()
-            / span
-    };
-    let mean = trap(&|v| v);
-    let rms = trap(&|v| v * v).sqrt();
-    let std = trap(&|v| (v - mean) * (v - mean)).sqrt();
-    let (min, max) = x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    Metrics {
-        mean,
-        min,
-        max,
-        p2p: max - min,
-        rms,
-        std,
+/// A window `parse_window` accepted is inside the data; the other refusals name the flag.
+fn window_error(e: kirchhoff_sim::StatsError) -> CliError {
+    match e {
+        kirchhoff_sim::StatsError::OutsideData {
+            start,
+            end,
+            t_first,
+            t_last,
+        } => CliError::WindowOutsideData {
+            start,
+            end,
+            t_first,
+            t_last,
+        },
+        other => CliError::Flag {
+            flag: "--window".into(),
+            message: other.to_string(),
+        },
     }
 }
 
@@ -563,8 +516,8 @@ pub fn metrics_command(args: MetricsArgs) -> Result<(), CliError> {
     let mut rows = Vec::new();
     for name in &args.vars {
         let x = series.column(name)?;
-        let (t, v) = clip(&series.time, x, start, end);
-        rows.push((name.clone(), metrics(&t, &v)));
+        let m = window_stats(&series.time, x, start, end).map_err(window_error)?;
+        rows.push((name.clone(), m));
     }
     finite_or_bug(
         rows.iter()

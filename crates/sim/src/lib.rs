@@ -17,7 +17,9 @@
 //! * [`sweep`]: modes over one or two swept parameters, each point's equilibrium found by
 //!   continuation or from its own transient's state;
 //! * [`check`]: what `simulate` would refuse, found without running, and the system's size;
-//! * [`equations_text`]: the flattened and simplified equations as text.
+//! * [`equations_text`]: the flattened and simplified equations as text;
+//! * [`stats`]: time-weighted statistics of a result over a window (trapezoid rule on the
+//!   actual time stamps, event rows as left/right limits), `kirchhoff metrics`' and the tests'.
 //!
 //! No argument parsing and no printing live here.
 // Errors carry their location and what was expected in the user's terms; they are built once,
@@ -30,6 +32,7 @@ mod library;
 mod options;
 mod point;
 mod run;
+pub mod stats;
 mod sweep;
 pub mod system;
 
@@ -46,6 +49,7 @@ pub use options::{
 };
 pub use point::{state_at, variable_values};
 pub use run::{simulate, simulate_from, start_state, SimResult};
+pub use stats::{window_stats, StatsError, WindowStats};
 pub use sweep::{design_points, sweep, SweepLines, SweepStarts};
 
 /// Load a netlist file and flatten it.

@@ -5,7 +5,7 @@
 use kirchhoff::analysis::{equilibrium, linearize, modes, EquilibriumOptions, Mode};
 use kirchhoff::flatten::Dae;
 use kirchhoff::netlist::Model;
-use kirchhoff::sim::SimResult;
+use kirchhoff::sim::{SimResult, WindowStats};
 
 use super::{simulate_loaded, workspace_path};
 
@@ -88,20 +88,21 @@ pub fn modes_at(
     f
 }
 
-/// Mean and peak-to-peak of a signal over `t_from..=t_to` (sample statistics
-/// on the 1 ms output grid, as the thesis's MATLAB script did).
+/// Time-weighted statistics (mean, p2p, RMS, std) of a signal of `r` over
+/// `t_from..=t_to`: `kirchhoff metrics`' implementation (trapezoid rule on the
+/// actual time stamps, event rows as left/right limits), not a row average,
+/// since event rows crowd into some phases of a cycle.
+pub fn window_stats(r: &SimResult, values: &[f64], t_from: f64, t_to: f64) -> WindowStats {
+    let s = kirchhoff::sim::window_stats(&r.time, values, t_from, t_to)
+        .unwrap_or_else(|e| panic!("statistics over {t_from}..{t_to} s: {e}"));
+    assert!(s.rows > 10, "window {t_from}..{t_to} s has samples");
+    s
+}
+
+/// Time-weighted mean and peak-to-peak (see [`window_stats`]).
 pub fn mean_and_p2p(r: &SimResult, values: &[f64], t_from: f64, t_to: f64) -> (f64, f64) {
-    let w: Vec<f64> = r
-        .time
-        .iter()
-        .zip(values)
-        .filter(|(t, _)| (t_from..=t_to).contains(*t))
-        .map(|(_, v)| *v)
-        .collect();
-    assert!(w.len() > 10, "window {t_from}..{t_to} s has samples");
-    let max = w.iter().cloned().fold(f64::MIN, f64::max);
-    let min = w.iter().cloned().fold(f64::MAX, f64::min);
-    (w.iter().sum::<f64>() / w.len() as f64, max - min)
+    let s = window_stats(r, values, t_from, t_to);
+    (s.mean, s.p2p)
 }
 
 /// The sum of two output columns (the brake torque of two pads).

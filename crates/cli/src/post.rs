@@ -151,6 +151,14 @@ pub struct MetricsArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Statistics per whole revolution of this angle column (rad), against the mean
+    /// rotation frequency of each revolution (an order-tracking view of a stop).
+    #[arg(long, value_name = "ANGLE")]
+    pub per_revolution: Option<String>,
+    /// With --per-revolution: plot each variable's peak-to-peak against the rotation
+    /// frequency to this .png or .svg file.
+    #[arg(long, value_name = "FILE", requires = "per_revolution")]
+    pub plot: Option<PathBuf>,
 }
 
 // ---------------------------------------------------------------- reading
@@ -513,6 +521,9 @@ fn window_error(e: kirchhoff_sim::StatsError) -> CliError {
 pub fn metrics_command(args: MetricsArgs) -> Result<(), CliError> {
     let series = read_result(&args.result)?;
     let (start, end) = parse_window(args.window.as_deref(), &series.time)?;
+    if let Some(angle) = &args.per_revolution {
+        return per_revolution_command(&args, &series, angle, start, end);
+    }
     let mut rows = Vec::new();
     for name in &args.vars {
         let x = series.column(name)?;
@@ -549,6 +560,96 @@ pub fn metrics_command(args: MetricsArgs) -> Result<(), CliError> {
                 r.mean, r.min, r.max, r.p2p, r.rms, r.std
             );
         }
+    }
+    Ok(())
+}
+
+/// `metrics --per-revolution ANGLE`: one row per whole revolution of `ANGLE` in the
+/// window, with the time-weighted statistics of every variable over it.
+fn per_revolution_command(
+    args: &MetricsArgs,
+    series: &Series,
+    angle: &str,
+    start: f64,
+    end: f64,
+) -> Result<(), CliError> {
+    let phi = series.column(angle)?;
+    let mut per_var = Vec::new();
+    for name in &args.vars {
+        let x = series.column(name)?;
+        let revs = kirchhoff_sim::per_revolution(&series.time, phi, x, start, end)
+            .map_err(window_error)?;
+        finite_or_bug(
+            revs.iter()
+                .flat_map(|r| [r.freq_hz, r.stats.mean, r.stats.p2p, r.stats.rms]),
+            "metrics",
+        )?;
+        per_var.push((name.clone(), revs));
+    }
+    let revs = &per_var[0].1;
+    if args.json {
+        let list: Vec<serde_json::Value> = (0..revs.len())
+            .map(|k| {
+                let mut m = serde_json::Map::new();
+                for (n, rv) in &per_var {
+                    let r = rv[k].stats;
+                    m.insert(
+                        n.clone(),
+                        serde_json::json!({"mean": r.mean, "p2p": r.p2p, "rms": r.rms, "std": r.std, "min": r.min, "max": r.max}),
+                    );
+                }
+                serde_json::json!({"t_start": revs[k].t_start, "t_end": revs[k].t_end, "freq": revs[k].freq_hz, "metrics": m})
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({"window": [start, end], "angle": angle, "revolutions": list})
+        );
+    } else {
+        println!("{} whole revolutions of {angle} from {start:e} s to {end:e} s (time-weighted per revolution)", revs.len());
+        let mut head = format!(
+            "{:>5} {:>12} {:>12} {:>10}",
+            "rev", "t_start", "t_end", "f [Hz]"
+        );
+        for (n, _) in &per_var {
+            head.push_str(&format!(
+                " {:>14} {:>14}",
+                format!("{n} mean"),
+                format!("{n} p2p")
+            ));
+        }
+        println!("{head}");
+        for (k, r) in revs.iter().enumerate() {
+            let mut line = format!(
+                "{:>5} {:>12.6e} {:>12.6e} {:>10.4}",
+                k, r.t_start, r.t_end, r.freq_hz
+            );
+            for (_, rv) in &per_var {
+                line.push_str(&format!(
+                    " {:>14.6e} {:>14.6e}",
+                    rv[k].stats.mean, rv[k].stats.p2p
+                ));
+            }
+            println!("{line}");
+        }
+    }
+    if let Some(path) = &args.plot {
+        // the plot's abscissa ascends: the revolutions sorted by frequency (a stop's descend)
+        let mut order: Vec<usize> = (0..revs.len()).collect();
+        order.sort_by(|&a, &b| revs[a].freq_hz.total_cmp(&revs[b].freq_hz));
+        let freq: Vec<f64> = order.iter().map(|&k| revs[k].freq_hz).collect();
+        let columns: Vec<(String, Vec<f64>)> = per_var
+            .iter()
+            .map(|(n, rv)| {
+                (
+                    format!("{n} p2p per revolution"),
+                    order.iter().map(|&k| rv[k].stats.p2p).collect(),
+                )
+            })
+            .collect();
+        let title = format!("peak-to-peak per revolution of {angle}");
+        crate::plot::register_font()?;
+        crate::plot::xy_plot(path, &title, "rotation frequency [Hz]", &freq, &columns)?;
     }
     Ok(())
 }

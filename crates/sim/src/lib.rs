@@ -49,7 +49,7 @@ pub use options::{
 };
 pub use point::{state_at, variable_values};
 pub use run::{simulate, simulate_from, start_state, SimResult};
-pub use stats::{window_stats, StatsError, WindowStats};
+pub use stats::{per_revolution, window_stats, Revolution, StatsError, WindowStats};
 pub use sweep::{design_points, sweep, SweepLines, SweepStarts};
 
 /// Load a netlist file and flatten it.

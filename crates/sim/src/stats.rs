@@ -171,6 +171,79 @@ pub fn window_stats(
     })
 }
 
+/// The statistics of one revolution of a rotating part (see [`per_revolution`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Revolution {
+    /// 0 for the first whole revolution from the start angle.
+    pub index: usize,
+    pub t_start: f64,
+    pub t_end: f64,
+    /// The mean rotation frequency over the revolution, 1/(t_end − t_start) [Hz]: the
+    /// abscissa of an order-tracking view (first order = this frequency).
+    pub freq_hz: f64,
+    pub stats: WindowStats,
+}
+
+/// The times at which `angle` (rad, either sense of rotation) has turned by whole
+/// revolutions from its value at `start`, up to `end`: linear interpolation between rows,
+/// the first row at or beyond each multiple of 2π where it is reached at a row.
+pub fn revolution_times(
+    time: &[f64],
+    angle: &[f64],
+    start: f64,
+    end: f64,
+) -> Result<Vec<f64>, StatsError> {
+    check(time, angle, start, end)?;
+    let a0 = right_limit(time, angle, start);
+    let mut marks = vec![start];
+    let mut next = 2.0 * std::f64::consts::PI;
+    let i0 = time.partition_point(|&v| v <= start);
+    let (mut tp, mut up) = (start, 0.0);
+    for k in i0..time.len() {
+        let (t, u) = if time[k] > end {
+            (end, (left_limit(time, angle, end) - a0).abs())
+        } else {
+            (time[k], (angle[k] - a0).abs())
+        };
+        while u >= next && u > up {
+            marks.push(tp + (next - up) / (u - up) * (t - tp));
+            next += 2.0 * std::f64::consts::PI;
+        }
+        (tp, up) = (t, u);
+        if time[k] >= end {
+            break;
+        }
+    }
+    Ok(marks)
+}
+
+/// Statistics of `x` over each whole revolution of `angle` inside `[start, end]`
+/// (time-weighted, [`window_stats`]): brake-torque or pressure variation per disc
+/// revolution against the rotation frequency over a stop.
+pub fn per_revolution(
+    time: &[f64],
+    angle: &[f64],
+    x: &[f64],
+    start: f64,
+    end: f64,
+) -> Result<Vec<Revolution>, StatsError> {
+    let marks = revolution_times(time, angle, start, end)?;
+    marks
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| w[1] > w[0])
+        .map(|(index, w)| {
+            Ok(Revolution {
+                index,
+                t_start: w[0],
+                t_end: w[1],
+                freq_hz: 1.0 / (w[1] - w[0]),
+                stats: window_stats(time, x, w[0], w[1])?,
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -245,5 +318,31 @@ mod tests {
             window_stats(&[1.0, 0.0], &x, 0.0, 1.0),
             Err(StatsError::TimeDecreases { row: 1, .. })
         ));
+    }
+
+    #[test]
+    fn issue19_per_revolution_statistics_follow_a_decelerating_disc() {
+        // a disc decelerating uniformly from 25 rev/s: φ = 2π(25 t − 2.5 t²), to rest at 5 s;
+        // a signal of 2nd order, x = 3 + 2·sin(2φ), has p2p 4 and mean 3 in every revolution
+        let t: Vec<f64> = (0..=50_000).map(|k| k as f64 * 1e-4).collect();
+        let phi: Vec<f64> = t
+            .iter()
+            .map(|&t| 2.0 * PI * (25.0 * t - 2.5 * t * t))
+            .collect();
+        let x: Vec<f64> = phi.iter().map(|&p| 3.0 + 2.0 * (2.0 * p).sin()).collect();
+        let revs = per_revolution(&t, &phi, &x, 0.0, 5.0).unwrap();
+        // 62.5 turns in all: 62 whole revolutions
+        assert_eq!(revs.len(), 62);
+        for r in &revs {
+            // revolution k starts where 25 t − 2.5 t² = k
+            let k = r.index as f64;
+            let t0 = (25.0 - (625.0 - 10.0 * k).sqrt()) / 5.0;
+            let t1 = (25.0 - (625.0 - 10.0 * (k + 1.0)).sqrt()) / 5.0;
+            assert!((r.t_start - t0).abs() < 1e-6 && (r.t_end - t1).abs() < 1e-6);
+            assert!((r.freq_hz - 1.0 / (t1 - t0)).abs() < 1e-6 * r.freq_hz);
+            assert!((r.stats.mean - 3.0).abs() < 2e-3, "{r:?}");
+            assert!((r.stats.p2p - 4.0).abs() < 2e-3, "{r:?}");
+        }
+        assert!(revs[0].freq_hz > 24.9 && revs[61].freq_hz < 3.0);
     }
 }

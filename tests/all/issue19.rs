@@ -276,4 +276,21 @@ fn issue19_metrics_per_revolution_tracks_the_order_of_a_decelerating_disc() {
             "2nd-order signal of amplitude 2 in revolution {k}: p2p {p2p}"
         );
     }
+    // half a turn in the window: refused, naming the flag
+    let run = common::binary::kirchhoff(&[
+        "metrics",
+        csv.to_str().unwrap(),
+        "--var",
+        "x",
+        "--per-revolution",
+        "phi",
+        "--window",
+        "0:0.05",
+    ]);
+    assert_eq!(run.code, 1, "{}", run.stderr);
+    assert!(
+        run.stderr.contains("--per-revolution") && run.stderr.contains("less than one revolution"),
+        "{}",
+        run.stderr
+    );
 }

@@ -587,6 +587,14 @@ fn per_revolution_command(
         per_var.push((name.clone(), revs));
     }
     let revs = &per_var[0].1;
+    if revs.is_empty() {
+        return Err(CliError::Flag {
+            flag: "--per-revolution".into(),
+            message: format!(
+                "`{angle}` turns by less than one revolution (2π rad) from {start:e} s to {end:e} s"
+            ),
+        });
+    }
     if args.json {
         let list: Vec<serde_json::Value> = (0..revs.len())
             .map(|k| {

@@ -340,9 +340,24 @@ mod tests {
             let t1 = (25.0 - (625.0 - 10.0 * (k + 1.0)).sqrt()) / 5.0;
             assert!((r.t_start - t0).abs() < 1e-6 && (r.t_end - t1).abs() < 1e-6);
             assert!((r.freq_hz - 1.0 / (t1 - t0)).abs() < 1e-6 * r.freq_hz);
-            assert!((r.stats.mean - 3.0).abs() < 2e-3, "{r:?}");
+            // the time mean of sin(2φ) over a revolution is not 0 while the disc slows (the
+            // later half-turns take longer): the reference is the exact signal's time mean by a
+            // fine midpoint rule; the trapezoid on 0.1 ms rows errs by ~h²/12·|x''| < 1e-4
+            let n = 20_000;
+            let h = (t1 - t0) / n as f64;
+            let exact = (0..n)
+                .map(|i| {
+                    let t = t0 + (i as f64 + 0.5) * h;
+                    3.0 + 2.0 * (4.0 * PI * (25.0 * t - 2.5 * t * t)).sin()
+                })
+                .sum::<f64>()
+                / n as f64;
+            assert!(
+                (r.stats.mean - exact).abs() < 2e-4,
+                "{r:?}, exact mean {exact}"
+            );
             assert!((r.stats.p2p - 4.0).abs() < 2e-3, "{r:?}");
         }
-        assert!(revs[0].freq_hz > 24.9 && revs[61].freq_hz < 3.0);
+        assert!(revs[0].freq_hz > 24.5 && revs[61].freq_hz < 3.5);
     }
 }

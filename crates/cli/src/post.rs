@@ -151,6 +151,14 @@ pub struct MetricsArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Statistics per whole revolution of this angle column (rad), against the mean
+    /// rotation frequency of each revolution (an order-tracking view of a stop).
+    #[arg(long, value_name = "ANGLE")]
+    pub per_revolution: Option<String>,
+    /// With --per-revolution: plot each variable's peak-to-peak against the rotation
+    /// frequency to this .png or .svg file.
+    #[arg(long, value_name = "FILE", requires = "per_revolution")]
+    pub plot: Option<PathBuf>,
 }
 
 // ---------------------------------------------------------------- reading
@@ -480,34 +488,7 @@ pub fn parse_window(spec: Option<&str>, time: &[f64]) -> Result<(f64, f64), CliE
 
 /// The piecewise-linear function through the samples at `t` (the right
 /// limit where a time repeats; the end values outside the data).
-pub fn interpolate(time: &[f64], x: &[f64], t: f64) -> f64 {
-    let i = time.partition_point(|&v| v <= t);
-    if i == 0 {
-        return x[0];
-    }
-    if i == time.len() {
-        return x[x.len() - 1];
-    }
-    // time[i] > t >= time[i-1], so the interval has a positive length
-    let w = (t - time[i - 1]) / (time[i] - time[i - 1]);
-    x[i - 1] + w * (x[i] - x[i - 1])
-}
-
-/// The samples of one column restricted to `[start, end]`, with the
-/// interpolated values at the two ends added.
-fn clip(time: &[f64], x: &[f64], start: f64, end: f64) -> (Vec<f64>, Vec<f64>) {
-    let mut t = vec![start];
-    let mut v = vec![interpolate(time, x, start)];
-    for (k, &tk) in time.iter().enumerate() {
-        if tk > start && tk < end {
-            t.push(tk);
-            v.push(x[k]);
-        }
-    }
-    t.push(end);
-    v.push(interpolate(time, x, end));
-    (t, v)
-}
+pub use kirchhoff_sim::stats::right_limit as interpolate;
 
 /// Median of the positive sample spacings inside the window (the bracketing
 /// interval when the window holds no sample).
@@ -546,59 +527,42 @@ pub fn resample(time: &[f64], x: &[f64], start: f64, dt: f64, n: usize) -> Vec<f
 
 // ----------------------------------------------------------------- metrics
 
-/// Time-weighted statistics of a piecewise-linear signal over its span.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Metrics {
-    pub mean: f64,
-    pub min: f64,
-    pub max: f64,
-    /// max − min
-    pub p2p: f64,
-    /// √(∫x² dt / T)
-    pub rms: f64,
-    /// √(∫(x − mean)² dt / T): the RMS of the fluctuation.
-    pub std: f64,
-}
+// The time-weighted statistics `metrics` prints are the sim crate's, shared with the tests
+// (trapezoid rule on the actual time stamps, event rows as left/right limits).
+use kirchhoff_sim::stats::window_stats;
 
-/// Trapezoid rule on the (possibly non-uniform) samples: with `T = t_n − t_0`,
-/// `mean = Σ ½(x_k + x_{k+1}) h_k / T`, `rms² = Σ ½(x_k² + x_{k+1}²) h_k / T`,
-/// `std² = Σ ½((x_k−mean)² + (x_{k+1}−mean)²) h_k / T`; min and max are those
-/// of the samples (the extremes of the piecewise-linear function).
-pub fn metrics(t: &[f64], x: &[f64]) -> Metrics {
-    let span = t[t.len() - 1] - t[0];
-    let trap = |f: &dyn Fn(f64) -> f64| -> f64 {
-        t.windows(2)
-            .zip(x.windows(2))
-            .map(|(tt, xx)| 0.5 * (f(xx[0]) + f(xx[1])) * (tt[1] - tt[0]))
-            .sum::<f64>()
-            / span
-    };
-    let mean = trap(&|v| v);
-    let rms = trap(&|v| v * v).sqrt();
-    let std = trap(&|v| (v - mean) * (v - mean)).sqrt();
-    let (min, max) = x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    Metrics {
-        mean,
-        min,
-        max,
-        p2p: max - min,
-        rms,
-        std,
+/// A window `parse_window` accepted is inside the data; the other refusals name the flag.
+fn window_error(e: kirchhoff_sim::StatsError) -> CliError {
+    match e {
+        kirchhoff_sim::StatsError::OutsideData {
+            start,
+            end,
+            t_first,
+            t_last,
+        } => CliError::WindowOutsideData {
+            start,
+            end,
+            t_first,
+            t_last,
+        },
+        other => CliError::Flag {
+            flag: "--window".into(),
+            message: other.to_string(),
+        },
     }
 }
 
 pub fn metrics_command(args: MetricsArgs) -> Result<(), CliError> {
     let series = read_result(&args.result)?;
     let (start, end) = parse_window(args.window.as_deref(), &series.time)?;
+    if let Some(angle) = &args.per_revolution {
+        return per_revolution_command(&args, &series, angle, start, end);
+    }
     let mut rows = Vec::new();
     for name in &args.vars {
         let x = series.column(name)?;
-        let (t, v) = clip(&series.time, x, start, end);
-        rows.push((name.clone(), metrics(&t, &v)));
+        let m = window_stats(&series.time, x, start, end).map_err(window_error)?;
+        rows.push((name.clone(), m));
     }
     finite_or_bug(
         rows.iter()
@@ -643,6 +607,104 @@ pub fn metrics_command(args: MetricsArgs) -> Result<(), CliError> {
                 r.std
             )?;
         }
+    }
+    Ok(())
+}
+
+/// `metrics --per-revolution ANGLE`: one row per whole revolution of `ANGLE` in the
+/// window, with the time-weighted statistics of every variable over it.
+fn per_revolution_command(
+    args: &MetricsArgs,
+    series: &Series,
+    angle: &str,
+    start: f64,
+    end: f64,
+) -> Result<(), CliError> {
+    let phi = series.column(angle)?;
+    let mut per_var = Vec::new();
+    for name in &args.vars {
+        let x = series.column(name)?;
+        let revs = kirchhoff_sim::per_revolution(&series.time, phi, x, start, end)
+            .map_err(window_error)?;
+        finite_or_bug(
+            revs.iter()
+                .flat_map(|r| [r.freq_hz, r.stats.mean, r.stats.p2p, r.stats.rms]),
+            "metrics",
+        )?;
+        per_var.push((name.clone(), revs));
+    }
+    let revs = &per_var[0].1;
+    if revs.is_empty() {
+        return Err(CliError::Flag {
+            flag: "--per-revolution".into(),
+            message: format!(
+                "`{angle}` turns by less than one revolution (2π rad) from {start:e} s to {end:e} s"
+            ),
+        });
+    }
+    if args.json {
+        let list: Vec<serde_json::Value> = (0..revs.len())
+            .map(|k| {
+                let mut m = serde_json::Map::new();
+                for (n, rv) in &per_var {
+                    let r = rv[k].stats;
+                    m.insert(
+                        n.clone(),
+                        serde_json::json!({"mean": r.mean, "p2p": r.p2p, "rms": r.rms, "std": r.std, "min": r.min, "max": r.max}),
+                    );
+                }
+                serde_json::json!({"t_start": revs[k].t_start, "t_end": revs[k].t_end, "freq": revs[k].freq_hz, "metrics": m})
+            })
+            .collect();
+        crate::output::outln!(
+            "{}",
+            serde_json::json!({"window": [start, end], "angle": angle, "revolutions": list})
+        )?;
+    } else {
+        crate::output::outln!("{} whole revolutions of {angle} from {start:e} s to {end:e} s (time-weighted per revolution)", revs.len())?;
+        let mut head = format!(
+            "{:>5} {:>12} {:>12} {:>10}",
+            "rev", "t_start", "t_end", "f [Hz]"
+        );
+        for (n, _) in &per_var {
+            head.push_str(&format!(
+                " {:>14} {:>14}",
+                format!("{n} mean"),
+                format!("{n} p2p")
+            ));
+        }
+        crate::output::outln!("{head}")?;
+        for (k, r) in revs.iter().enumerate() {
+            let mut line = format!(
+                "{:>5} {:>12.6e} {:>12.6e} {:>10.4}",
+                k, r.t_start, r.t_end, r.freq_hz
+            );
+            for (_, rv) in &per_var {
+                line.push_str(&format!(
+                    " {:>14.6e} {:>14.6e}",
+                    rv[k].stats.mean, rv[k].stats.p2p
+                ));
+            }
+            crate::output::outln!("{line}")?;
+        }
+    }
+    if let Some(path) = &args.plot {
+        // the plot's abscissa ascends: the revolutions sorted by frequency (a stop's descend)
+        let mut order: Vec<usize> = (0..revs.len()).collect();
+        order.sort_by(|&a, &b| revs[a].freq_hz.total_cmp(&revs[b].freq_hz));
+        let freq: Vec<f64> = order.iter().map(|&k| revs[k].freq_hz).collect();
+        let columns: Vec<(String, Vec<f64>)> = per_var
+            .iter()
+            .map(|(n, rv)| {
+                (
+                    format!("{n} p2p per revolution"),
+                    order.iter().map(|&k| rv[k].stats.p2p).collect(),
+                )
+            })
+            .collect();
+        let title = format!("peak-to-peak per revolution of {angle}");
+        crate::plot::register_font()?;
+        crate::plot::xy_plot(path, &title, "rotation frequency [Hz]", &freq, &columns)?;
     }
     Ok(())
 }

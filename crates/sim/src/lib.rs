@@ -19,7 +19,9 @@
 //! * [`orbit`]: periodic orbits (limit cycles) by shooting, started from a settled transient
 //!   or from the cycle predicted at a Hopf point, with one period of chosen variables;
 //! * [`check`]: what `simulate` would refuse, found without running, and the system's size;
-//! * [`equations_text`]: the flattened and simplified equations as text.
+//! * [`equations_text`]: the flattened and simplified equations as text;
+//! * [`stats`]: time-weighted statistics of a result over a window (trapezoid rule on the
+//!   actual time stamps, event rows as left/right limits), `kirchhoff metrics`' and the tests'.
 //!
 //! No argument parsing and no printing live here.
 // Errors carry their location and what was expected in the user's terms; they are built once,
@@ -33,6 +35,7 @@ mod options;
 pub mod orbit;
 mod point;
 mod run;
+pub mod stats;
 mod sweep;
 pub mod system;
 
@@ -49,6 +52,7 @@ pub use options::{
 };
 pub use point::{state_at, variable_values};
 pub use run::{simulate, simulate_from, start_state, SimResult};
+pub use stats::{per_revolution, window_stats, Revolution, StatsError, WindowStats};
 pub use sweep::{design_points, sweep, SweepLines, SweepStarts};
 
 /// Load a netlist file and flatten it.

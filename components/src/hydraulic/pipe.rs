@@ -496,8 +496,12 @@ fn modal<'a>(
     let drop = line.drop(s, 1.0, q0, g, "0");
     let dq0 = s.der(q0);
     s.eq(line.i * dq0 + drop, pa - pb);
-    let mut flow_a = q0;
-    let mut flow_b = -q0;
+    // the port flows are sums over every mode: balanced trees (`Scope::sum`),
+    // not left folds, so that the expression is log n deep and each mode's
+    // Jacobian entry is a path of log n sums (a left fold of 10⁵ modes made
+    // flattening quadratic, issue 18.13)
+    let mut flow_a = vec![q0];
+    let mut flow_b = vec![-q0];
     for j in 1..=n {
         let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
         let v = s.new_var(&format!("v[{j}]"), Dimension::VOLUME, true);
@@ -509,8 +513,8 @@ fn modal<'a>(
         let drop = line.drop(s, 1.0, w, g, &j.to_string());
         let dw = s.der(w);
         s.eq(line.i * dw + drop + stiffness * v, 2.0 * (pa - sign * pb));
-        flow_a = flow_a + w;
-        flow_b = flow_b - sign * w;
+        flow_a.push(w);
+        flow_b.push(-sign * w);
     }
     // compliance of the modes left out: q_a += s·(c1·p_a − c2·p_b), q_b += s·(c1·p_b − c2·p_a)
     let (t1, t2) = modal_tails(n);
@@ -519,6 +523,7 @@ fn modal<'a>(
         line.c * (2.0 * t2 / (pi * pi)),
     );
     let (dpa, dpb) = (s.der(pa), s.der(pb));
+    let (flow_a, flow_b) = (s.sum(&flow_a), s.sum(&flow_b));
     s.eq(qa, flow_a + c1 * dpa - c2 * dpb);
     s.eq(qb, flow_b + c1 * dpb - c2 * dpa);
     Ok(())

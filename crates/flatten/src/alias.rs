@@ -28,19 +28,32 @@ pub struct Reduced {
     pub eliminated: usize,
 }
 
-#[derive(Clone, Copy)]
-enum Site {
-    Eq(usize),
-    Rep(Leaf),
-}
-
+/// Substitution is lazy on both sides, which keeps the pass linear in the
+/// model (issue 18.13):
+///
+/// * an eliminated leaf's value (`rep`) is over the leaves that survived when
+///   it was eliminated; later eliminations do not rewrite it. A chain of
+///   aliases (a massless series of springs: f₁ := f₂, f₂ := f₃, …) is
+///   followed when a value is needed and compressed on the way, like the
+///   paths of a union-find, instead of rewriting every earlier value at each
+///   step (n² for a chain of n);
+/// * an equation whose leaf was eliminated is marked stale and rebuilt once,
+///   with every value due, when it is next processed: a connection of n ports
+///   is rebuilt a few times in all, not once per port (n² nodes, 1.9 GB for
+///   5000 ports), and only the unknowns of the substituted values are added
+///   to the occurrence lists.
 struct Eliminator<'a> {
     inst: &'a mut Instantiated,
     values: Vec<f64>,
     eqs: Vec<Option<ExprId>>,
     origin: Vec<usize>,
     rep: HashMap<Leaf, ExprId>,
-    occ: HashMap<Leaf, Vec<Site>>,
+    /// the one unknown a value of `rep` may hold
+    rep_unknown: HashMap<Leaf, Option<Leaf>>,
+    /// the equations an unknown may appear in (stale entries are harmless)
+    occ: HashMap<Leaf, Vec<usize>>,
+    /// equations holding a leaf eliminated since they were last rebuilt
+    stale: Vec<bool>,
     work: VecDeque<usize>,
     queued: Vec<bool>,
 }
@@ -59,18 +72,25 @@ pub fn eliminate(inst: &mut Instantiated) -> Result<Reduced, FlattenError> {
         eqs,
         origin: (0..n).collect(),
         rep: HashMap::new(),
+        rep_unknown: HashMap::new(),
         occ: HashMap::new(),
+        stale: vec![false; n],
         work: (0..n).collect(),
         queued: vec![true; n],
     };
     for i in 0..n {
         let e = el.eqs[i].expect("fresh equation");
-        el.register(Site::Eq(i), e);
+        el.register(i, e);
     }
     while let Some(i) = el.work.pop_front() {
         el.queued[i] = false;
-        let Some(e) = el.eqs[i] else { continue };
+        let Some(e) = el.refresh(i) else { continue };
         el.process(i, e)?;
+    }
+    // every value over the surviving leaves
+    let leaves: Vec<Leaf> = el.rep.keys().copied().collect();
+    for l in leaves {
+        el.resolve_leaf(l);
     }
     let eliminated = el.rep.len();
     let equations = el
@@ -91,12 +111,79 @@ impl Eliminator<'_> {
         &mut self.inst.pool
     }
 
-    fn register(&mut self, site: Site, e: ExprId) {
+    fn register(&mut self, eq: usize, e: ExprId) {
         for l in self.inst.pool.leaves(e) {
             if is_unknown(l) {
-                self.occ.entry(l).or_default().push(site);
+                self.occ.entry(l).or_default().push(eq);
             }
         }
+    }
+
+    /// Equation `i` over the surviving leaves (rebuilt if stale).
+    fn refresh(&mut self, i: usize) -> Option<ExprId> {
+        let e = self.eqs[i]?;
+        if !self.stale[i] {
+            return Some(e);
+        }
+        self.stale[i] = false;
+        let (ne, values) = self.resolve_with(e);
+        // the leaves of e that survive are registered already; what is new are
+        // the unknowns of the values substituted
+        for v in values {
+            self.register(i, v);
+        }
+        self.eqs[i] = Some(ne);
+        Some(ne)
+    }
+
+    /// The value of an eliminated leaf over the surviving leaves, following
+    /// chains of values iteratively (a chain can be as long as the model) and
+    /// storing each resolved value back (path compression).
+    fn resolve_leaf(&mut self, leaf: Leaf) -> Option<ExprId> {
+        self.rep.get(&leaf)?;
+        // a value holds at most one unknown (an alias `a·other + b`, or none
+        // for `x := g(t)`), so the values to follow form a chain
+        let mut chain = vec![leaf];
+        while let Some(u) = self.rep_unknown[chain.last().expect("non-empty")] {
+            if !self.rep.contains_key(&u) {
+                break;
+            }
+            chain.push(u);
+        }
+        for k in (0..chain.len() - 1).rev() {
+            let (l, u) = (chain[k], chain[k + 1]);
+            let mut map = HashMap::new();
+            map.insert(u, self.rep[&u]);
+            let nv = self.inst.pool.substitute(self.rep[&l], &map);
+            self.rep.insert(l, nv);
+            let nu = self.rep_unknown[&u];
+            self.rep_unknown.insert(l, nu);
+        }
+        self.rep.get(&leaf).copied()
+    }
+
+    /// `e` with every eliminated leaf replaced by its resolved value, and
+    /// those values.
+    fn resolve_with(&mut self, e: ExprId) -> (ExprId, Vec<ExprId>) {
+        let due: Vec<Leaf> = self
+            .inst
+            .pool
+            .leaves(e)
+            .into_iter()
+            .filter(|l| self.rep.contains_key(l))
+            .collect();
+        if due.is_empty() {
+            return (e, Vec::new());
+        }
+        let mut map = HashMap::with_capacity(due.len());
+        for l in due {
+            let v = self
+                .resolve_leaf(l)
+                .expect("an eliminated leaf has a value");
+            map.insert(l, v);
+        }
+        let ne = self.inst.pool.substitute(e, &map);
+        (ne, map.into_values().collect())
     }
 
     /// Variables are kept by importance: declared states, then named
@@ -155,7 +242,7 @@ impl Eliminator<'_> {
                 let nr = self.pool().neg(r);
                 let value = self.pool().div(nr, c);
                 self.eqs[i] = None;
-                self.eliminate(l, value, i);
+                self.eliminate(l, value, None, i);
                 Ok(())
             }
             2 => {
@@ -209,7 +296,7 @@ impl Eliminator<'_> {
                 let ns = p.neg(s);
                 let value = p.div(ns, cv);
                 self.eqs[i] = None;
-                self.eliminate(victim, value, i);
+                self.eliminate(victim, value, Some(other), i);
                 Ok(())
             }
             _ => Ok(()),
@@ -269,101 +356,56 @@ impl Eliminator<'_> {
         })
     }
 
-    /// Substitute `leaf := value` everywhere (value is over surviving leaves).
-    fn eliminate(&mut self, leaf: Leaf, value: ExprId, from_eq: usize) {
+    /// Eliminate `leaf := value` (value is over surviving leaves): the
+    /// equations holding the leaf are marked stale and queued.
+    fn eliminate(&mut self, leaf: Leaf, value: ExprId, unknown: Option<Leaf>, from_eq: usize) {
         self.rep.insert(leaf, value);
-        self.register(Site::Rep(leaf), value);
-        self.substitute_sites(leaf, value);
+        self.rep_unknown.insert(leaf, unknown);
+        self.mark_stale(leaf);
         if let Leaf::Var(x) = leaf {
             // carry the relation to the derivative: der(x) := d/dt value
             let dv = self
                 .pool()
                 .time_derivative(value)
                 .expect("alias values hold no derivatives");
-            let dv = self.resolve(dv);
-            match self.rep.get(&Leaf::Der(x)).copied() {
-                Some(old) => {
-                    // der(x) was already defined (der(x) := v): the two definitions must agree
-                    let r = self.pool().sub(old, dv);
-                    let j = self.eqs.len();
-                    self.eqs.push(Some(r));
-                    self.origin.push(self.origin[from_eq]);
-                    self.queued.push(true);
-                    self.work.push_back(j);
-                    self.register(Site::Eq(j), r);
-                    self.rep.insert(Leaf::Der(x), dv);
-                    self.register(Site::Rep(Leaf::Der(x)), dv);
-                }
-                None => {
-                    self.rep.insert(Leaf::Der(x), dv);
-                    self.register(Site::Rep(Leaf::Der(x)), dv);
-                    self.substitute_sites(Leaf::Der(x), dv);
-                }
+            // its unknown: der(other), or what der(other) was eliminated for
+            let d_unknown = match unknown {
+                Some(Leaf::Var(o)) => match self.resolve_leaf(Leaf::Der(o)) {
+                    Some(_) => self.rep_unknown[&Leaf::Der(o)],
+                    None => Some(Leaf::Der(o)),
+                },
+                _ => None,
+            };
+            let dv = self.resolve_with(dv).0;
+            if let Some(old) = self.resolve_leaf(Leaf::Der(x)) {
+                // der(x) was already defined (der(x) := v): the two definitions must agree
+                let r = self.pool().sub(old, dv);
+                let j = self.eqs.len();
+                self.eqs.push(Some(r));
+                self.origin.push(self.origin[from_eq]);
+                self.stale.push(false);
+                self.queued.push(true);
+                self.work.push_back(j);
+                self.register(j, r);
             }
+            self.rep.insert(Leaf::Der(x), dv);
+            self.rep_unknown.insert(Leaf::Der(x), d_unknown);
+            self.mark_stale(Leaf::Der(x));
         }
     }
 
-    fn resolve(&mut self, e: ExprId) -> ExprId {
-        let map: HashMap<Leaf, ExprId> = self
-            .inst
-            .pool
-            .leaves(e)
-            .into_iter()
-            .filter_map(|l| self.rep.get(&l).map(|&r| (l, r)))
-            .collect();
-        if map.is_empty() {
-            e
-        } else {
-            self.inst.pool.substitute(e, &map)
-        }
-    }
-
-    fn substitute_sites(&mut self, leaf: Leaf, value: ExprId) {
+    fn mark_stale(&mut self, leaf: Leaf) {
         let Some(sites) = self.occ.remove(&leaf) else {
             return;
         };
-        let mut map = HashMap::new();
-        map.insert(leaf, value);
-        // all sites of the leaf in one pass: shared subexpressions are rebuilt once
-        let roots: Vec<ExprId> = sites
-            .iter()
-            .filter_map(|site| match *site {
-                Site::Eq(j) => self.eqs[j],
-                Site::Rep(k) => self.rep.get(&k).copied(),
-            })
-            .collect();
-        let substituted = self.inst.pool.substitute_all(&roots, &map);
-        let mut replaced: HashMap<ExprId, ExprId> = roots.into_iter().zip(substituted).collect();
-        for site in sites {
-            match site {
-                Site::Eq(j) => {
-                    let Some(e) = self.eqs[j] else { continue };
-                    let ne = replaced.get(&e).copied().unwrap_or_else(|| {
-                        let ne = self.inst.pool.substitute(e, &map);
-                        replaced.insert(e, ne);
-                        ne
-                    });
-                    if ne != e {
-                        self.eqs[j] = Some(ne);
-                        self.register(Site::Eq(j), ne);
-                        if !self.queued[j] {
-                            self.queued[j] = true;
-                            self.work.push_back(j);
-                        }
-                    }
-                }
-                Site::Rep(k) => {
-                    let Some(&e) = self.rep.get(&k) else { continue };
-                    let ne = replaced.get(&e).copied().unwrap_or_else(|| {
-                        let ne = self.inst.pool.substitute(e, &map);
-                        replaced.insert(e, ne);
-                        ne
-                    });
-                    if ne != e {
-                        self.rep.insert(k, ne);
-                        self.register(Site::Rep(k), ne);
-                    }
-                }
+        for j in sites {
+            if self.eqs[j].is_none() {
+                continue;
+            }
+            self.stale[j] = true;
+            if !self.queued[j] {
+                self.queued[j] = true;
+                self.work.push_back(j);
             }
         }
     }

@@ -195,13 +195,16 @@ impl Dae {
         // Jacobian entries over the solver vector
         let mut jac = Vec::new();
         for (i, &r) in rows.iter().enumerate() {
+            // one derivative structure per row: a row of n leaves costs the paths
+            // to its leaves, not n walks of the row
+            let mut partials = inst.pool.partials(r);
             for l in inst.pool.leaves(r) {
                 match l {
                     Leaf::Var(v) => {
                         let Some(&j) = state_of_var.get(&v) else {
                             return Err(internal(&inst, r, l));
                         };
-                        let d = inst.pool.diff(r, l);
+                        let d = partials.of(&mut inst.pool, l);
                         if inst.pool.as_const(d) != Some(0.0) {
                             jac.push((i, j as usize, d));
                         }

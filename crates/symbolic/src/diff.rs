@@ -8,58 +8,92 @@ impl Pool {
     /// and `max` pick the active branch's derivative.
     pub fn diff(&mut self, e: ExprId, l: Leaf) -> ExprId {
         let mut memo = FastMap::default();
-        self.diff_memo(e, l, leaf_bit(l), &mut memo)
-    }
-
-    fn diff_memo(
-        &mut self,
-        e: ExprId,
-        l: Leaf,
-        bit: u64,
-        memo: &mut FastMap<ExprId, ExprId>,
-    ) -> ExprId {
+        let bit = leaf_bit(l);
         // a subtree whose leaf summary misses l does not depend on l, so its
         // derivative is 0 and it is not walked (a Jacobian entry of a long
         // balanced sum costs a path, not the sum). With finite constants the
         // rules below give exactly 0 there too; with an infinite or NaN
         // constant they gave 0·∞ = NaN (∂(∞·x)/∂z), which was wrong
-        if !self.may_depend(e, bit) {
-            return self.zero();
+        self.diff_where(e, l, &mut memo, |p, n| p.may_depend(n, bit))
+    }
+
+    /// The partial derivatives of `e` with respect to several leaves, one
+    /// [`Partials::of`] at a time: the same expressions as [`Pool::diff`]
+    /// (and built in the same order when called in the same order), at a
+    /// cost linear in the nodes on a path from `e` to each leaf instead of in
+    /// the nodes whose 64-bit leaf summary collides with it. Above about a
+    /// hundred distinct leaves every summary is full, so `diff` walked the
+    /// whole expression per leaf and a row of n leaves cost n² (issue 18.13:
+    /// a modal pipe of 30 000 modes, a connection of 5000 ports). Here the
+    /// parents of every node within `e` are listed once, and the ancestors of
+    /// a leaf (found by walking up from it) are the only nodes its
+    /// derivative enters.
+    pub fn partials(&self, e: ExprId) -> Partials {
+        let order = self.topo_order(&[e]);
+        let pos: FastMap<ExprId, usize> = order.iter().enumerate().map(|(i, &n)| (n, i)).collect();
+        // parents along the operands the derivative follows (not conditions of
+        // `if_else`, not operands of relations)
+        let mut parents: Vec<Vec<u32>> = vec![Vec::new(); order.len()];
+        for (i, &n) in order.iter().enumerate() {
+            for c in self.diff_operands(n).into_iter().flatten() {
+                parents[pos[&c]].push(i as u32);
+            }
         }
-        if let Some(&d) = memo.get(&e) {
-            return d;
+        Partials {
+            root: e,
+            mark: vec![0; order.len()],
+            pos,
+            parents,
+            generation: 0,
         }
-        let d = match self.node(e) {
-            Node::Const(_) | Node::Rel(..) => self.zero(),
-            Node::Leaf(x) => {
-                if x == l {
-                    self.one()
-                } else {
-                    self.zero()
-                }
+    }
+
+    /// The operands a derivative is taken through: `if_else` differentiates
+    /// its branches, not its condition; relations are piecewise constant.
+    fn diff_operands(&self, e: ExprId) -> [Option<ExprId>; 3] {
+        match self.node(e) {
+            Node::IfElse(_, a, b) => [Some(a), Some(b), None],
+            Node::Rel(..) => [None; 3],
+            _ => self.children(e),
+        }
+    }
+
+    /// ∂e/∂l over the nodes for which `depends` holds (every other subtree
+    /// has derivative 0 and is not walked); iterative ([`Pool::rebuild`]).
+    fn diff_where(
+        &mut self,
+        e: ExprId,
+        l: Leaf,
+        memo: &mut FastMap<ExprId, ExprId>,
+        depends: impl Fn(&Pool, ExprId) -> bool,
+    ) -> ExprId {
+        let zero = self.zero();
+        let one = self.one();
+        let done = |p: &Pool, n: ExprId| -> Option<ExprId> {
+            if !depends(p, n) {
+                return Some(zero);
             }
-            Node::Un(op, a) => {
-                let da = self.diff_memo(a, l, bit, memo);
-                if self.as_const(da) == Some(0.0) {
-                    self.zero()
-                } else {
-                    let outer = self.un_derivative(op, a, e);
-                    self.mul(outer, da)
-                }
-            }
-            Node::Bin(op, a, b) => {
-                let da = self.diff_memo(a, l, bit, memo);
-                let db = self.diff_memo(b, l, bit, memo);
-                self.bin_derivative(op, a, b, e, da, db)
-            }
-            Node::IfElse(c, a, b) => {
-                let da = self.diff_memo(a, l, bit, memo);
-                let db = self.diff_memo(b, l, bit, memo);
-                self.if_else(c, da, db)
+            match p.node(n) {
+                Node::Const(_) | Node::Rel(..) => Some(zero),
+                Node::Leaf(x) => Some(if x == l { one } else { zero }),
+                _ => None,
             }
         };
-        memo.insert(e, d);
-        d
+        self.rebuild(e, memo, Pool::diff_operands, done, |p, n, d| {
+            match p.node(n) {
+                Node::Un(op, a) => {
+                    if p.as_const(d[0]) == Some(0.0) {
+                        p.zero()
+                    } else {
+                        let outer = p.un_derivative(op, a, n);
+                        p.mul(outer, d[0])
+                    }
+                }
+                Node::Bin(op, a, b) => p.bin_derivative(op, a, b, n, d[0], d[1]),
+                Node::IfElse(c, ..) => p.if_else(c, d[0], d[1]),
+                Node::Const(_) | Node::Leaf(_) | Node::Rel(..) => unreachable!("leaves are `done`"),
+            }
+        })
     }
 
     /// d op(a) / da, given the node `e = op(a)` for reuse.
@@ -200,20 +234,63 @@ impl Pool {
     /// already contains a derivative (higher derivatives are not represented).
     pub fn time_derivative(&mut self, e: ExprId) -> Option<ExprId> {
         let leaves = self.leaves(e);
-        let mut terms = Vec::new();
-        for l in leaves {
+        if leaves.iter().any(|l| matches!(l, Leaf::Der(_))) {
+            return None;
+        }
+        let wrt: Vec<Leaf> = leaves
+            .into_iter()
+            .filter(|l| !matches!(l, Leaf::Param(_)))
+            .collect();
+        let mut partials = self.partials(e);
+        let mut terms = Vec::with_capacity(wrt.len());
+        for l in wrt {
+            let d = partials.of(self, l);
             match l {
-                Leaf::Der(_) => return None,
-                Leaf::Param(_) => {}
-                Leaf::Time => terms.push(self.diff(e, l)),
                 Leaf::Var(v) => {
-                    let d = self.diff(e, l);
                     let dv = self.der(v);
                     terms.push(self.mul(d, dv));
                 }
+                _ => terms.push(d),
             }
         }
         Some(self.sum(&terms))
+    }
+}
+
+/// The derivative structure of one expression ([`Pool::partials`]).
+pub struct Partials {
+    root: ExprId,
+    pos: FastMap<ExprId, usize>,
+    parents: Vec<Vec<u32>>,
+    /// `mark[i] == generation`: node `i` of the expression is an ancestor of
+    /// the leaf of the current call
+    mark: Vec<u32>,
+    generation: u32,
+}
+
+impl Partials {
+    /// ∂e/∂l, equal to `pool.diff(e, l)`.
+    pub fn of(&mut self, pool: &mut Pool, l: Leaf) -> ExprId {
+        let Some(&start) = pool.lookup(Node::Leaf(l)).and_then(|id| self.pos.get(&id)) else {
+            return pool.zero();
+        };
+        self.generation += 1;
+        let g = self.generation;
+        let mut up = vec![start];
+        self.mark[start] = g;
+        while let Some(x) = up.pop() {
+            for &q in &self.parents[x] {
+                if self.mark[q as usize] != g {
+                    self.mark[q as usize] = g;
+                    up.push(q as usize);
+                }
+            }
+        }
+        let mut memo = FastMap::default();
+        let (pos, mark) = (&self.pos, &self.mark);
+        pool.diff_where(self.root, l, &mut memo, |_, n| {
+            pos.get(&n).is_some_and(|&i| mark[i] == g)
+        })
     }
 }
 

@@ -26,6 +26,7 @@ mod node;
 mod print;
 mod tape;
 
+pub use diff::Partials;
 pub use node::{BinOp, ExprId, Leaf, Node, Pool, RelOp, UnOp};
 pub use print::Printer;
 pub use tape::{Load, Tape, TapeBuilder};

@@ -96,20 +96,31 @@ pub enum Node {
 /// DoS resistance buys nothing here; it was two thirds of the flattening time
 /// of a 150-state brake model).
 pub(crate) type FastMap<K, V> = HashMap<K, V, foldhash::fast::FixedState>;
+pub(crate) type FastSet<K> = std::collections::HashSet<K, foldhash::fast::FixedState>;
 
 /// A 64-bit summary of the leaves below a node: bit `leaf_bit(l)` is set for
 /// every leaf `l` in the subtree. A substitution skips every subtree whose
 /// summary misses all the leaves it replaces, instead of rebuilding it.
+///
+/// Unknowns (variables and derivatives) take bits 0–47, parameters 48–62 and
+/// time bit 63, so that the parameters of a long expression (one stiffness
+/// per spring of a chain) never make its summary look as if it held an
+/// unknown that is being substituted or differentiated (issue 18.13).
 pub(crate) fn leaf_bit(l: Leaf) -> u64 {
-    let key: u64 = match l {
-        Leaf::Var(v) => 4 * u64::from(v),
-        Leaf::Der(v) => 4 * u64::from(v) + 1,
-        Leaf::Param(p) => 4 * u64::from(p) + 2,
-        Leaf::Time => 3,
+    let (key, base, width): (u64, u64, u64) = match l {
+        Leaf::Var(v) => (2 * u64::from(v), 0, 48),
+        Leaf::Der(v) => (2 * u64::from(v) + 1, 0, 48),
+        Leaf::Param(p) => (u64::from(p), 48, 15),
+        Leaf::Time => return 1 << 63,
     };
-    // Fibonacci hashing: the top 6 bits of key·2⁶⁴/φ spread consecutive ids
-    1u64 << (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58)
+    // Fibonacci hashing spreads consecutive ids; the top 32 bits of the
+    // product scaled to the width pick the bit
+    let h = key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32;
+    1u64 << (base + ((h * width) >> 32))
 }
+
+/// The summary bits of unknowns ([`leaf_bit`]).
+const UNKNOWN_BITS: u64 = (1 << 48) - 1;
 
 /// A hash-consed expression DAG.
 #[derive(Default, Clone, Debug)]
@@ -118,6 +129,8 @@ pub struct Pool {
     /// Per node, the summary of the leaves below it (see [`leaf_bit`]).
     leaf_masks: Vec<u64>,
     index: FastMap<Node, ExprId>,
+    /// Nodes entered by substitutions and derivatives ([`Pool::rebuilt`]).
+    rebuilt: u64,
 }
 
 impl Pool {
@@ -133,6 +146,14 @@ impl Pool {
         self.nodes.is_empty()
     }
 
+    /// How many nodes substitutions and derivatives have entered since the
+    /// pool was made: the symbolic work of flattening, counted the same on
+    /// every machine, so that a test can assert how it scales with the
+    /// model's size without timing anything (issue 18.13).
+    pub fn rebuilt(&self) -> u64 {
+        self.rebuilt
+    }
+
     pub fn node(&self, e: ExprId) -> Node {
         self.nodes[e.0 as usize]
     }
@@ -141,6 +162,11 @@ impl Pool {
     /// `bit` ([`leaf_bit`]); true when it may.
     pub(crate) fn may_depend(&self, e: ExprId, bit: u64) -> bool {
         self.leaf_masks[e.0 as usize] & bit != 0
+    }
+
+    /// The node's id if the pool holds it.
+    pub(crate) fn lookup(&self, n: Node) -> Option<ExprId> {
+        self.index.get(&n).copied()
     }
 
     fn intern(&mut self, n: Node) -> ExprId {
@@ -419,10 +445,13 @@ impl Pool {
         // the summary of the replaced leaves; a large map saturates it after a
         // few hundred keys, so stop there (folding all keys of a map with 10⁵
         // entries on every call made flattening quadratic)
+        // (once the unknowns' bits are full, the parameters' and time's are
+        // taken as full too: an over-estimate only walks a little more)
         let mut wanted = 0u64;
         for &l in map.keys() {
             wanted |= leaf_bit(l);
-            if wanted == u64::MAX {
+            if wanted & UNKNOWN_BITS == UNKNOWN_BITS {
+                wanted = u64::MAX;
                 break;
             }
         }
@@ -438,46 +467,88 @@ impl Pool {
         wanted: u64,
         memo: &mut FastMap<ExprId, ExprId>,
     ) -> ExprId {
-        // no leaf of the map below: the subtree stays as it is
-        if self.leaf_masks[e.0 as usize] & wanted == 0 {
-            return e;
-        }
-        if let Some(&r) = memo.get(&e) {
-            return r;
-        }
-        let r = match self.node(e) {
-            Node::Const(_) => e,
-            Node::Leaf(l) => map.get(&l).copied().unwrap_or(e),
-            Node::Un(op, a) => {
-                let a = self.subst_memo(a, map, wanted, memo);
-                self.un(op, a)
+        // a node is rebuilt only when a leaf of the map may lie below it; leaves
+        // are looked up, everything else stays as it is
+        let done = |p: &Pool, e: ExprId| -> Option<ExprId> {
+            if p.leaf_masks[e.0 as usize] & wanted == 0 {
+                return Some(e);
             }
-            Node::Bin(op, a, b) => {
-                let a = self.subst_memo(a, map, wanted, memo);
-                let b = self.subst_memo(b, map, wanted, memo);
-                self.bin(op, a, b)
-            }
-            Node::Rel(op, a, b) => {
-                let a = self.subst_memo(a, map, wanted, memo);
-                let b = self.subst_memo(b, map, wanted, memo);
-                self.rel(op, a, b)
-            }
-            Node::IfElse(c, a, b) => {
-                let c = self.subst_memo(c, map, wanted, memo);
-                let a = self.subst_memo(a, map, wanted, memo);
-                let b = self.subst_memo(b, map, wanted, memo);
-                self.if_else(c, a, b)
+            match p.node(e) {
+                Node::Const(_) => Some(e),
+                Node::Leaf(l) => Some(map.get(&l).copied().unwrap_or(e)),
+                _ => None,
             }
         };
-        memo.insert(e, r);
-        r
+        self.rebuild(e, memo, Pool::children, done, |p, e, c| match p.node(e) {
+            Node::Un(op, _) => p.un(op, c[0]),
+            Node::Bin(op, ..) => p.bin(op, c[0], c[1]),
+            Node::Rel(op, ..) => p.rel(op, c[0], c[1]),
+            Node::IfElse(..) => p.if_else(c[0], c[1], c[2]),
+            Node::Const(_) | Node::Leaf(_) => unreachable!("leaves are `done`"),
+        })
+    }
+
+    /// Rebuild the DAG below `root` bottom-up, each node once (`memo`), with an
+    /// explicit stack instead of recursion, so that the depth of an expression
+    /// (a left fold of 10⁵ terms) is bounded by memory and not by the thread's
+    /// stack (issue 18.10: a modal pipe of 10⁵ modes overflowed it).
+    ///
+    /// `kids(e)` lists the operands that are rebuilt (in order); `done(e)`
+    /// gives the result of a node that is not entered (a leaf, or a subtree
+    /// the rebuild leaves alone); `combine(e, results)` builds a node's result
+    /// from its operands' results. Operands are finished left to right before
+    /// their parent, the order of the recursive formulation, so nodes are
+    /// created in the same order (operand order of commutative operators
+    /// follows node ids, so this keeps the expressions it builds identical).
+    pub(crate) fn rebuild(
+        &mut self,
+        root: ExprId,
+        memo: &mut FastMap<ExprId, ExprId>,
+        kids: impl Fn(&Pool, ExprId) -> [Option<ExprId>; 3],
+        done: impl Fn(&Pool, ExprId) -> Option<ExprId>,
+        mut combine: impl FnMut(&mut Pool, ExprId, [ExprId; 3]) -> ExprId,
+    ) -> ExprId {
+        if let Some(r) = done(self, root) {
+            return r;
+        }
+        if let Some(&r) = memo.get(&root) {
+            return r;
+        }
+        let mut stack: Vec<(ExprId, bool)> = vec![(root, false)];
+        while let Some((e, expanded)) = stack.pop() {
+            if expanded {
+                let mut res = [e; 3];
+                for (k, c) in kids(self, e).into_iter().enumerate() {
+                    if let Some(c) = c {
+                        res[k] = match done(self, c) {
+                            Some(r) => r,
+                            None => memo[&c],
+                        };
+                    }
+                }
+                let r = combine(self, e, res);
+                memo.insert(e, r);
+                continue;
+            }
+            if memo.contains_key(&e) {
+                continue;
+            }
+            self.rebuilt += 1;
+            stack.push((e, true));
+            for c in kids(self, e).into_iter().rev().flatten() {
+                if done(self, c).is_none() && !memo.contains_key(&c) {
+                    stack.push((c, false));
+                }
+            }
+        }
+        memo[&root]
     }
 
     /// Visit every node reachable from `roots` once, children before parents.
     /// The visited set is sized to the expression, not to the pool, so small
     /// queries on a large pool stay cheap.
     pub fn topo_order(&self, roots: &[ExprId]) -> Vec<ExprId> {
-        let mut seen: std::collections::HashSet<u32> = std::collections::HashSet::new();
+        let mut seen: FastSet<u32> = FastSet::default();
         let mut order = Vec::new();
         let mut stack: Vec<(ExprId, bool)> = roots.iter().rev().map(|&r| (r, false)).collect();
         while let Some((e, expanded)) = stack.pop() {

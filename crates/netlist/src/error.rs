@@ -173,6 +173,17 @@ pub enum NetlistError {
     #[error("{path}: netlist files include each other in a cycle: {}", file_chain(.chain))]
     FileCycle { path: String, chain: Vec<PathBuf> },
 
+    #[error(
+        "{path}: files nest more than {limit} deep (`extends` bases, super-components and definition files, each inside the one before): `{}` would be level {}; outermost: `{}`",
+        .file.display(), .limit + 1, .outermost.display()
+    )]
+    FilesTooDeep {
+        path: String,
+        file: PathBuf,
+        outermost: PathBuf,
+        limit: usize,
+    },
+
     #[error("{path}: `{}` is used as a super-component but declares no `ports`", .file.display())]
     NoPorts { path: String, file: PathBuf },
 
@@ -313,6 +324,7 @@ impl NetlistError {
             | NonScalarParameter { path, .. }
             | MissingFile { path, .. }
             | FileCycle { path, .. }
+            | FilesTooDeep { path, .. }
             | NoPorts { path, .. }
             | UnknownSuperParam { path, .. }
             | UnknownSuperPort { path, .. }

@@ -34,7 +34,7 @@ pub use definition::{
 };
 pub use error::NetlistError;
 pub use expr::{parse_expr, BinOp, DimError, DimOrAny, EvalError, Expr, ExprError, Func};
-pub use load::{is_netlist_type, load_file, load_str};
+pub use load::{is_netlist_type, load_file, load_str, MAX_FILE_DEPTH};
 pub use model::{
     check_dim, eval_param_table, eval_scalar, infer_param_dims, Connection, Experiment, Fluid,
     Initial, Instance, Located, Model, PortRef, Value,

@@ -194,6 +194,14 @@ struct Loader {
 /// Which instances are super-components, and their ports in flat terms.
 type SuperPorts = HashMap<String, IndexMap<String, PortRef>>;
 
+/// How deep files may nest: an `extends` base, a super-component or a
+/// definition file inside the file that names it counts one level. Loading
+/// recurses once per level, so without a bound a generated chain of a few
+/// thousand files overflowed the stack (issue 18.10); 64 is far beyond a
+/// hand-written model (a few levels) and inside the 2 MiB stack of a
+/// spawned thread in a debug build (tested).
+pub const MAX_FILE_DEPTH: usize = 64;
+
 impl Loader {
     /// Read a file named at `path` (`extends` or `components.x.type`),
     /// checking for cycles. Returns its text, label and identity.
@@ -207,6 +215,14 @@ impl Loader {
             return Err(NetlistError::FileCycle {
                 path: path.to_string(),
                 chain,
+            });
+        }
+        if self.stack.len() >= MAX_FILE_DEPTH {
+            return Err(NetlistError::FilesTooDeep {
+                path: path.to_string(),
+                file: file.to_path_buf(),
+                outermost: self.stack[0].1.clone(),
+                limit: MAX_FILE_DEPTH,
             });
         }
         let text = fs::read_to_string(file).map_err(|source| NetlistError::MissingFile {

@@ -25,7 +25,7 @@ pub use balance::balance;
 pub use equilibrium::{equilibrium, Equilibrium, EquilibriumOptions};
 pub use freqresp::{descriptor, frequency_response, Descriptor, ResponsePoint};
 pub use linear::{dense_jacobian, ignorable_states, linearize, Linearization};
-pub use modes::{modes, Mode, ShapeEntry};
+pub use modes::{modes, round_off, Mode, ShapeEntry};
 pub use sweep::{
     params_with, point, point_at, refine_hopf, refine_hopf_with, sweep_grid, sweep_grid_until,
     sweep_grid_with, sweep_line, sweep_line_until, sweep_line_with, Hopf, StartState, SweepPoint,

@@ -30,7 +30,26 @@ pub struct Mode {
     pub participation: Vec<(String, f64)>,
 }
 
+/// The size below which an eigenvalue's real part (or a whole eigenvalue)
+/// is round-off: 10⁻⁹·max|λ| over the spectrum.
+///
+/// A computed eigenvalue is exact for a matrix within about n·ε·‖A‖ of A
+/// (backward stability of the QR algorithm), so its error is relative to
+/// the spectrum's scale, not to its own size: a rigid or free coordinate's
+/// eigenvalue 0 comes out as ±10⁻¹¹ next to hydraulic modes of 10⁵ s⁻¹ (a
+/// disc speed read as unstable at 2.7·10⁻¹¹, issue 18.16). The factor 10⁻⁹
+/// leaves room for the balancing and for ill-conditioned eigenvalues while
+/// staying far below any physical growth rate of the same model.
+pub fn round_off(modes: &[Mode]) -> f64 {
+    let radius = modes
+        .iter()
+        .map(|m| m.re.hypot(m.im))
+        .fold(0.0_f64, f64::max);
+    1e-9 * radius
+}
+
 /// Eigenvalues with Im λ ≥ 0 (one of each conjugate pair), sorted by frequency then real part.
+/// `stable` is Re λ ≤ [`round_off`] of the spectrum.
 pub fn modes(lin: &Linearization) -> Result<Vec<Mode>, AnalysisError> {
     let n = lin.a.nrows();
     if n == 0 {
@@ -71,7 +90,8 @@ pub fn modes(lin: &Linearization) -> Result<Vec<Mode>, AnalysisError> {
             mag / (2.0 * std::f64::consts::PI)
         };
         let damping_ratio = if mag > 0.0 { -re / mag } else { 0.0 };
-        let stable = re <= 1e-9 * mag.max(1e-300);
+        // judged below, against the whole spectrum
+        let stable = true;
         out.push(Mode {
             index: 0,
             freq_hz,
@@ -82,6 +102,10 @@ pub fn modes(lin: &Linearization) -> Result<Vec<Mode>, AnalysisError> {
             shape,
             participation,
         });
+    }
+    let tol = round_off(&out);
+    for m in &mut out {
+        m.stable = m.re <= tol;
     }
     out.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz).then(a.re.total_cmp(&b.re)));
     for (i, m) in out.iter_mut().enumerate() {

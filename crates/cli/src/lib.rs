@@ -256,6 +256,10 @@ pub enum Command {
         /// Only modes up to this frequency.
         #[arg(long, value_parser = flags::finite)]
         max_freq: Option<f64>,
+        /// Only oscillatory modes: hide real eigenvalues and those at round-off size
+        /// (rigid-body and free coordinates).
+        #[arg(long)]
+        oscillatory: bool,
         #[arg(long)]
         json: bool,
     },
@@ -373,7 +377,14 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             from_time,
             set,
             max_freq,
+            oscillatory,
             json,
-        } => linear::modes_command(&model, at, at_time, from_time, &set, max_freq, json),
+        } => {
+            let shown = linear::ModeFilter {
+                max_freq,
+                oscillatory,
+            };
+            linear::modes_command(&model, at, at_time, from_time, &set, shown, json)
+        }
     }
 }

@@ -117,17 +117,21 @@ pub fn modes_at(
     })
 }
 
-pub fn modes_command(
-    model: &Path,
+/// (t, y, p with the discrete state at t, kind: "equilibrium" or "time").
+pub type OperatingPoint = (f64, Vec<f64>, Vec<f64>, &'static str);
+
+/// The operating point of `modes`, `linearize` and `freqresp`: the static
+/// equilibrium (`--at equilibrium`, the default), its Newton started from the
+/// transient's state at `--from-time S`, or the transient's state itself at
+/// `--at-time S` (contacts closed, friction and seal modes as they stand
+/// there).
+pub fn operating_point(
+    m: &kirchhoff_netlist::Model,
+    dae: &Dae,
     at: Option<String>,
     at_time: Option<String>,
     from_time: Option<String>,
-    set: &[String],
-    max_freq: Option<f64>,
-    json: bool,
-) -> Result<(), CliError> {
-    let (m, mut dae) = crate::load(model)?;
-    dae.set_params(&crate::simulate::parse_overrides_for(&dae, set)?)?;
+) -> Result<OperatingPoint, CliError> {
     if let Some(a) = &at {
         if a != "equilibrium" {
             return Err(CliError::Flag {
@@ -142,34 +146,58 @@ pub fn modes_command(
             message: "starts the equilibrium search of `--at equilibrium`; with --at-time the modes are taken at the transient's state itself, so give one of the two".into(),
         });
     }
-    let (t, y, p, kind) = match &at_time {
+    if at_time.is_some() {
+        let t = flag_time("--at-time", &at_time)?;
+        let (y, p) = kirchhoff_sim::state_at(m, dae, t)?;
+        return Ok((t, y, p, "time"));
+    }
+    let (t, y_start, p) = match &from_time {
         Some(_) => {
-            let t = flag_time("--at-time", &at_time)?;
-            let (y, p) = kirchhoff_sim::state_at(&m, &dae, t)?;
-            (t, y, p, "time")
+            let t = flag_time("--from-time", &from_time)?;
+            let (y, p) = kirchhoff_sim::state_at(m, dae, t)?;
+            (t, y, p)
         }
-        None => {
-            let (t, y_start, p) = match &from_time {
-                Some(_) => {
-                    let t = flag_time("--from-time", &from_time)?;
-                    let (y, p) = kirchhoff_sim::state_at(&m, &dae, t)?;
-                    (t, y, p)
-                }
-                None => (0.0, dae.y0(), dae.p.clone()),
-            };
-            let opts = EquilibriumOptions {
-                t,
-                ..Default::default()
-            };
-            let eq = equilibrium(&dae, &p, &y_start, &opts).map_err(|e| CliError::Analysis {
-                flag: "--at equilibrium".into(),
-                source: e,
-            })?;
-            (t, eq.y, p, "equilibrium")
-        }
+        None => (0.0, dae.y0(), dae.p.clone()),
     };
+    let opts = EquilibriumOptions {
+        t,
+        ..Default::default()
+    };
+    let eq = equilibrium(dae, &p, &y_start, &opts).map_err(|e| CliError::Analysis {
+        flag: "--at equilibrium".into(),
+        source: e,
+    })?;
+    Ok((t, eq.y, p, "equilibrium"))
+}
+
+/// Which modes `modes` lists.
+pub struct ModeFilter {
+    /// Only up to this frequency (Hz).
+    pub max_freq: Option<f64>,
+    /// Only complex pairs larger than the spectrum's round-off
+    /// ([`kirchhoff_analysis::round_off`]): no real eigenvalues, no rigid-body
+    /// or free coordinates at ±10⁻¹¹.
+    pub oscillatory: bool,
+}
+
+pub fn modes_command(
+    model: &Path,
+    at: Option<String>,
+    at_time: Option<String>,
+    from_time: Option<String>,
+    set: &[String],
+    shown: ModeFilter,
+    json: bool,
+) -> Result<(), CliError> {
+    let (m, mut dae) = crate::load(model)?;
+    dae.set_params(&crate::simulate::parse_overrides_for(&dae, set)?)?;
+    let (t, y, p, kind) = operating_point(&m, &dae, at, at_time, from_time)?;
     let mut ms = modes_at(&dae, t, &y, &p)?;
-    if let Some(f) = max_freq {
+    if shown.oscillatory {
+        let tol = kirchhoff_analysis::round_off(&ms);
+        ms.retain(|m| m.im != 0.0 && m.re.hypot(m.im) > tol);
+    }
+    if let Some(f) = shown.max_freq {
         ms.retain(|m| m.freq_hz <= f);
     }
     if json {
@@ -553,10 +581,16 @@ pub struct FreqrespArgs {
     /// START:STOP:COUNT in Hz (logarithmic spacing when START > 0, else linear).
     #[arg(long)]
     pub freq: String,
+    /// The operating point: `equilibrium` (default).
     #[arg(long)]
     pub at: Option<String>,
+    /// Linearise at the transient's state at this time instead (as `modes --at-time`).
     #[arg(long, allow_hyphen_values = true)]
     pub at_time: Option<String>,
+    /// Start the equilibrium's Newton from the transient's state at this time (as
+    /// `modes --from-time`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub from_time: Option<String>,
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
     #[arg(long)]
@@ -568,7 +602,7 @@ pub struct FreqrespArgs {
 
 pub fn freqresp_command(args: FreqrespArgs) -> Result<(), CliError> {
     use std::fmt::Write as _;
-    let (_, mut dae) = crate::load(&args.model)?;
+    let (m, mut dae) = crate::load(&args.model)?;
     dae.set_params(&crate::simulate::parse_overrides_for(&dae, &args.set)?)?;
     let input = *dae.params.by_name.get(&args.input).ok_or_else(|| CliError::Flag {
         flag: format!("--input {}", args.input),
@@ -598,36 +632,18 @@ pub fn freqresp_command(args: FreqrespArgs) -> Result<(), CliError> {
     } else {
         linear
     };
-    if args.at.as_deref().is_some_and(|x| x != "equilibrium") || args.at_time.is_some() {
-        let flag = if args.at_time.is_some() {
-            "--at-time"
-        } else {
-            "--at"
-        };
-        return Err(CliError::Flag {
-            flag: flag.into(),
-            message: "the frequency response is taken at the equilibrium (--at equilibrium)".into(),
-        });
-    }
-    let eq = equilibrium(&dae, &dae.p, &dae.y0(), &EquilibriumOptions::default()).map_err(|e| {
-        CliError::Analysis {
-            flag: "--at equilibrium".into(),
-            source: e,
-        }
-    })?;
-    let resp = kirchhoff_analysis::frequency_response(
+    let (t, y, p, _) = operating_point(
+        &m,
         &dae,
-        0.0,
-        &eq.y,
-        &dae.p,
-        input,
-        &args.output,
-        &freqs,
-    )
-    .map_err(|e| CliError::Analysis {
-        flag: "freqresp".into(),
-        source: e,
-    })?;
+        args.at.clone(),
+        args.at_time.clone(),
+        args.from_time.clone(),
+    )?;
+    let resp = kirchhoff_analysis::frequency_response(&dae, t, &y, &p, input, &args.output, &freqs)
+        .map_err(|e| CliError::Analysis {
+            flag: "freqresp".into(),
+            source: e,
+        })?;
     if let Some(o) = &args.out {
         crate::simulate::refuse_overwrite("--out", o, &args.model)?;
         if o.extension().and_then(|e| e.to_str()) != Some("csv") {
@@ -689,6 +705,16 @@ pub struct LinearizeArgs {
     /// Output variables (repeatable).
     #[arg(long = "output")]
     pub outputs: Vec<String>,
+    /// The operating point: `equilibrium` (default).
+    #[arg(long)]
+    pub at: Option<String>,
+    /// Linearise at the transient's state at this time instead (as `modes --at-time`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub at_time: Option<String>,
+    /// Start the equilibrium's Newton from the transient's state at this time (as
+    /// `modes --from-time`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub from_time: Option<String>,
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
     /// Write the JSON here instead of standard output.
@@ -704,7 +730,7 @@ fn matrix_json(m: &nalgebra::DMatrix<f64>) -> serde_json::Value {
 
 /// `kirchhoff linearize`: the descriptor form (E, A, B, C, D) and the reduced state space at the equilibrium, as JSON.
 pub fn linearize_command(args: LinearizeArgs) -> Result<(), CliError> {
-    let (_, mut dae) = crate::load(&args.model)?;
+    let (m, mut dae) = crate::load(&args.model)?;
     dae.set_params(&crate::simulate::parse_overrides_for(&dae, &args.set)?)?;
     let mut inputs = Vec::new();
     for i in &args.inputs {
@@ -722,23 +748,26 @@ pub fn linearize_command(args: LinearizeArgs) -> Result<(), CliError> {
             });
         }
     }
-    let eq = equilibrium(&dae, &dae.p, &dae.y0(), &EquilibriumOptions::default()).map_err(|e| {
-        CliError::Analysis {
-            flag: "--at equilibrium".into(),
-            source: e,
-        }
-    })?;
-    let d = kirchhoff_analysis::descriptor(&dae, 0.0, &eq.y, &dae.p, &inputs, &args.outputs)
-        .map_err(|e| CliError::Analysis {
-            flag: "linearize".into(),
-            source: e,
+    let (t, y, p, kind) = operating_point(
+        &m,
+        &dae,
+        args.at.clone(),
+        args.at_time.clone(),
+        args.from_time.clone(),
+    )?;
+    let d =
+        kirchhoff_analysis::descriptor(&dae, t, &y, &p, &inputs, &args.outputs).map_err(|e| {
+            CliError::Analysis {
+                flag: "linearize".into(),
+                source: e,
+            }
         })?;
     let mut op = serde_json::Map::new();
-    for (s, v) in d.states.iter().zip(&eq.y) {
+    for (s, v) in d.states.iter().zip(&y) {
         op.insert(s.clone(), serde_json::json!(v));
     }
     let report = serde_json::json!({
-        "operating_point": {"time": 0.0, "kind": "equilibrium", "values": op},
+        "operating_point": {"time": t, "kind": kind, "values": op},
         "descriptor": {"states": d.states, "differential": d.differential, "inputs": d.inputs, "outputs": d.outputs,
                        "E": matrix_json(&d.e), "A": matrix_json(&d.a), "B": matrix_json(&d.b), "C": matrix_json(&d.c), "D": matrix_json(&d.d)},
         "state_space": {"states": &d.states[..d.differential], "A": matrix_json(&d.ar), "B": matrix_json(&d.br), "C": matrix_json(&d.cr), "D": matrix_json(&d.dr)},

@@ -25,6 +25,8 @@ mod issue14_expressions;
 mod issue14_tooling;
 mod issue17_views;
 mod issue18;
+mod issue18_linear;
+mod issue18_scaling;
 mod jacobian_zoo;
 mod linear_analysis;
 mod models_zoo;

@@ -117,6 +117,21 @@ pub fn modes_at(
     })
 }
 
+/// The operating-point flags of `linearize` and `freqresp` (those of `modes`).
+#[derive(clap::Args, Debug)]
+pub struct PointArgs {
+    /// The operating point: `equilibrium` (default).
+    #[arg(long)]
+    pub at: Option<String>,
+    /// Linearise at the transient's state at this time instead (as `modes --at-time`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub at_time: Option<String>,
+    /// Start the equilibrium's Newton from the transient's state at this time (as
+    /// `modes --from-time`).
+    #[arg(long, allow_hyphen_values = true)]
+    pub from_time: Option<String>,
+}
+
 /// (t, y, p with the discrete state at t, kind: "equilibrium" or "time").
 pub type OperatingPoint = (f64, Vec<f64>, Vec<f64>, &'static str);
 
@@ -128,10 +143,13 @@ pub type OperatingPoint = (f64, Vec<f64>, Vec<f64>, &'static str);
 pub fn operating_point(
     m: &kirchhoff_netlist::Model,
     dae: &Dae,
-    at: Option<String>,
-    at_time: Option<String>,
-    from_time: Option<String>,
+    point: &PointArgs,
 ) -> Result<OperatingPoint, CliError> {
+    let PointArgs {
+        at,
+        at_time,
+        from_time,
+    } = point;
     if let Some(a) = &at {
         if a != "equilibrium" {
             return Err(CliError::Flag {
@@ -147,13 +165,13 @@ pub fn operating_point(
         });
     }
     if at_time.is_some() {
-        let t = flag_time("--at-time", &at_time)?;
+        let t = flag_time("--at-time", at_time)?;
         let (y, p) = kirchhoff_sim::state_at(m, dae, t)?;
         return Ok((t, y, p, "time"));
     }
     let (t, y_start, p) = match &from_time {
         Some(_) => {
-            let t = flag_time("--from-time", &from_time)?;
+            let t = flag_time("--from-time", from_time)?;
             let (y, p) = kirchhoff_sim::state_at(m, dae, t)?;
             (t, y, p)
         }
@@ -191,7 +209,12 @@ pub fn modes_command(
 ) -> Result<(), CliError> {
     let (m, mut dae) = crate::load(model)?;
     dae.set_params(&crate::simulate::parse_overrides_for(&dae, set)?)?;
-    let (t, y, p, kind) = operating_point(&m, &dae, at, at_time, from_time)?;
+    let point = PointArgs {
+        at,
+        at_time,
+        from_time,
+    };
+    let (t, y, p, kind) = operating_point(&m, &dae, &point)?;
     let mut ms = modes_at(&dae, t, &y, &p)?;
     if shown.oscillatory {
         let tol = kirchhoff_analysis::round_off(&ms);
@@ -581,16 +604,8 @@ pub struct FreqrespArgs {
     /// START:STOP:COUNT in Hz (logarithmic spacing when START > 0, else linear).
     #[arg(long)]
     pub freq: String,
-    /// The operating point: `equilibrium` (default).
-    #[arg(long)]
-    pub at: Option<String>,
-    /// Linearise at the transient's state at this time instead (as `modes --at-time`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub at_time: Option<String>,
-    /// Start the equilibrium's Newton from the transient's state at this time (as
-    /// `modes --from-time`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub from_time: Option<String>,
+    #[command(flatten)]
+    pub point: PointArgs,
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
     #[arg(long)]
@@ -632,13 +647,7 @@ pub fn freqresp_command(args: FreqrespArgs) -> Result<(), CliError> {
     } else {
         linear
     };
-    let (t, y, p, _) = operating_point(
-        &m,
-        &dae,
-        args.at.clone(),
-        args.at_time.clone(),
-        args.from_time.clone(),
-    )?;
+    let (t, y, p, _) = operating_point(&m, &dae, &args.point)?;
     let resp = kirchhoff_analysis::frequency_response(&dae, t, &y, &p, input, &args.output, &freqs)
         .map_err(|e| CliError::Analysis {
             flag: "freqresp".into(),
@@ -705,16 +714,8 @@ pub struct LinearizeArgs {
     /// Output variables (repeatable).
     #[arg(long = "output")]
     pub outputs: Vec<String>,
-    /// The operating point: `equilibrium` (default).
-    #[arg(long)]
-    pub at: Option<String>,
-    /// Linearise at the transient's state at this time instead (as `modes --at-time`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub at_time: Option<String>,
-    /// Start the equilibrium's Newton from the transient's state at this time (as
-    /// `modes --from-time`).
-    #[arg(long, allow_hyphen_values = true)]
-    pub from_time: Option<String>,
+    #[command(flatten)]
+    pub point: PointArgs,
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
     /// Write the JSON here instead of standard output.
@@ -748,13 +749,7 @@ pub fn linearize_command(args: LinearizeArgs) -> Result<(), CliError> {
             });
         }
     }
-    let (t, y, p, kind) = operating_point(
-        &m,
-        &dae,
-        args.at.clone(),
-        args.at_time.clone(),
-        args.from_time.clone(),
-    )?;
+    let (t, y, p, kind) = operating_point(&m, &dae, &args.point)?;
     let d =
         kirchhoff_analysis::descriptor(&dae, t, &y, &p, &inputs, &args.outputs).map_err(|e| {
             CliError::Analysis {

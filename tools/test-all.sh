@@ -22,6 +22,10 @@ fi
 # checkout (`cargo test` has built it already; a no-op then)
 cargo build --quiet --bin kirchhoff
 export KIRCHHOFF_BIN="$PWD/target/debug/kirchhoff"
+# python/tests/test_fmu.py packs the FMU library into its FMUs: the release cdylib
+# (docs/fmi.md; `kirchhoff fmu` finds it as ../release/libkirchhoff_fmu.so from the debug binary)
+cargo build --quiet --release -p kirchhoff-fmu
+export KIRCHHOFF_FMU_LIB="$PWD/target/release/libkirchhoff_fmu.so"
 
 PYTHON="${PYTHON:-python3}"
 if [[ ! -x .venv/bin/python ]]; then

@@ -13,6 +13,7 @@ pub mod diagram;
 pub mod display;
 pub mod flags;
 pub mod fuzz_entry;
+pub mod fmu;
 mod library;
 pub mod linear;
 mod plot;
@@ -86,6 +87,9 @@ pub enum CliError {
     FlagNotApplicable { flag: String, method: String },
     #[error("numerical failure: {what} overflowed to a non-finite value")]
     NonFiniteOutput { what: String },
+    /// `kirchhoff fmu` (the model's own errors are mapped as every command maps them).
+    #[error("{0}")]
+    Fmu(kirchhoff_fmu::FmuError),
 }
 
 /// The command line names a setting by its flag.
@@ -288,6 +292,8 @@ pub enum Command {
     Diagram(diagram::DiagramArgs),
     /// Write one self-contained HTML report: diagram, parameters, check, plots, modes, sweep.
     Report(report::ReportArgs),
+    /// Export the model as an FMU (FMI 2.0, Model Exchange and Co-Simulation).
+    Fmu(fmu::FmuArgs),
 }
 
 /// Run the command line; the exit status follows the contract.
@@ -357,6 +363,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Metrics(args) => post::metrics_command(args),
         Command::Diagram(args) => diagram::command(args),
         Command::Report(args) => report::command(args),
+        Command::Fmu(args) => fmu::command(args),
         Command::Freqresp(args) => linear::freqresp_command(args),
         Command::Linearize(args) => linear::linearize_command(args),
         Command::Equilibrium {

@@ -1,0 +1,240 @@
+"""Issue 16: Kirchhoff models exported as FMUs (`kirchhoff fmu`), checked by FMPy.
+
+The reference is always `kirchhoff simulate` of the same model: an FMU run in FMPy, either
+Co-Simulation (Kirchhoff's own solver stepping between communication points) or Model
+Exchange (FMPy's CVode integrating the FMU's derivatives), must give the same trajectories
+within the model's tolerance. The FMU library is the release cdylib that tools/test-all.sh
+builds (target/release/libkirchhoff_fmu.so, or $KIRCHHOFF_FMU_LIB).
+"""
+
+import csv
+import os
+import shutil
+from ctypes import byref
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy import extract, read_model_description, simulate_fmu  # noqa: E402
+from fmpy.fmi1 import FMICallException  # noqa: E402
+from fmpy.fmi2 import (  # noqa: E402
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.validation import validate_fmu  # noqa: E402
+
+from conftest import ROOT  # noqa: E402
+
+OSCILLATOR = "models/msl/Translational_Oscillator.json"
+LINE = "models/hydraulic/brake_line_rcr.json"
+
+
+@pytest.fixture(scope="session")
+def fmu_library() -> Path:
+    env = os.environ.get("KIRCHHOFF_FMU_LIB")
+    lib = Path(env) if env else ROOT / "target" / "release" / "libkirchhoff_fmu.so"
+    if not lib.exists():
+        pytest.fail(f"no FMU library at {lib}: cargo build --release -p kirchhoff-fmu")
+    return lib
+
+
+@pytest.fixture()
+def export(cli, fmu_library, tmp_path):
+    """`kirchhoff fmu MODEL --out X.fmu [flags]`; returns the FMU's path."""
+
+    def run(model, *flags, name="model.fmu"):
+        out = tmp_path / name
+        cli("fmu", model, "--out", out, "--library", fmu_library, *flags)
+        return out
+
+    return run
+
+
+@pytest.fixture()
+def reference(cli, tmp_path):
+    """`kirchhoff simulate MODEL [flags]` read back: {column: array}, 'time' included."""
+
+    def run(model, *flags):
+        out = tmp_path / "reference.csv"
+        cli("simulate", model, "--out", out, *flags)
+        with open(out, newline="") as f:
+            rows = list(csv.reader(f))
+        header = [h.split(" ")[0].split("[")[0] for h in rows[0]]
+        data = np.array([[float(v) for v in r] for r in rows[1:]])
+        return {h: data[:, k] for k, h in enumerate(header)}
+
+    return run
+
+
+def worst(fmu_result, ref, name):
+    """Largest difference of a column over the reference's time grid (the FMU's result
+    interpolated there; both grids hold the same communication points)."""
+    t = fmu_result["time"]
+    v = np.interp(ref["time"], t, fmu_result[name])
+    return float(np.max(np.abs(v - ref[name])))
+
+
+def test_issue16_fmus_validate_clean(export):
+    """FMPy's validator (schema, variable names, model structure, start values, causality and
+    variability, units) reports no problem for the oscillator and the hydraulic line."""
+    for model in (OSCILLATOR, LINE):
+        fmu = export(model, name=Path(model).stem + ".fmu")
+        assert validate_fmu(str(fmu)) == [], model
+        md = read_model_description(str(fmu))
+        assert md.modelExchange is not None and md.coSimulation is not None
+        assert md.numberOfEventIndicators >= 0
+
+
+def test_issue16_oscillator_co_simulation_matches_simulate(export, reference):
+    """Co-Simulation runs Kirchhoff's own solver between communication points, so the
+    trajectory is `kirchhoff simulate`'s up to the solver restarting at each point: within
+    a few times the model's rtol (1e-8) of the 0.5 m swing."""
+    fmu = export(OSCILLATOR)
+    ref = reference(OSCILLATOR)
+    r = simulate_fmu(str(fmu), fmi_type="CoSimulation", output_interval=1e-3,
+                     output=["mass1.x", "mass1.v", "damper1.s_rel"])
+    assert r["time"][-1] == pytest.approx(1.0)
+    dx = worst(r, ref, "mass1.x")
+    dv = worst(r, ref, "mass1.v")
+    print(f"oscillator CS: |dx| <= {dx:.3e} m, |dv| <= {dv:.3e} m/s")
+    # amplitudes: x ~ 0.5 m (the resonant swing grows to ~1 m), v ~ 100 m/s
+    assert dx < 1e-5 and dv < 1e-3
+
+
+def test_issue16_oscillator_model_exchange_matches_simulate(export, reference):
+    """Model Exchange: FMPy's CVode integrates the FMU's derivatives; at rtol 1e-8 the
+    positions agree with Kirchhoff's ESDIRK to well under a millimetre."""
+    fmu = export(OSCILLATOR, "--kind", "me")
+    ref = reference(OSCILLATOR)
+    r = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode",
+                     relative_tolerance=1e-8, output_interval=1e-3,
+                     output=["mass1.x", "mass1.v"])
+    dx = worst(r, ref, "mass1.x")
+    print(f"oscillator ME: |dx| <= {dx:.3e} m")
+    assert dx < 1e-4
+
+
+def test_issue16_line_matches_simulate(export, reference):
+    """The R-C-R brake line (Liette 2009): the caliper pressure rises to p_max = 100 bar;
+    both interfaces follow `kirchhoff simulate` within its rtol 1e-6 of 100 bar, a few
+    hundred pascals."""
+    fmu = export(LINE)
+    ref = reference(LINE)
+    for kind in ("CoSimulation", "ModelExchange"):
+        r = simulate_fmu(str(fmu), fmi_type=kind, relative_tolerance=1e-6,
+                         output_interval=2.5e-4, output=["caliper.p"])
+        dp = worst(r, ref, "caliper.p")
+        print(f"line {kind}: |dp| <= {dp:.3e} Pa of {ref['caliper.p'].max():.4e} Pa")
+        assert r["caliper.p"][-1] == pytest.approx(1e7, rel=1e-3)
+        assert dp < 1e7 * 1e-4, kind
+
+
+def test_issue16_start_values_act_as_set(export, reference):
+    """Two parameters changed through FMPy's start values change the trajectory exactly as
+    `--set` does: a stiffer spring and a heavier mass move the oscillator off resonance."""
+    fmu = export(OSCILLATOR)
+    flags = ["--set", "spring1.k=20000", "--set", "mass1.m=2"]
+    ref = reference(OSCILLATOR, *flags)
+    base = reference(OSCILLATOR)
+    r = simulate_fmu(str(fmu), fmi_type="CoSimulation", output_interval=1e-3,
+                     start_values={"spring1.k": 2e4, "mass1.m": 2.0}, output=["mass1.x"])
+    moved = worst({"time": base["time"], "mass1.x": base["mass1.x"]}, ref, "mass1.x")
+    same = worst(r, ref, "mass1.x")
+    print(f"start values: |dx| <= {same:.3e} m vs the overrides, {moved:.3e} m off the base run")
+    assert moved > 0.1, "the overrides change the physics"
+    assert same < 1e-5
+
+
+def test_issue16_export_set_becomes_the_start_value(export):
+    """`kirchhoff fmu --set` writes the override as the parameter's start value."""
+    fmu = export(OSCILLATOR, "--set", "spring1.k=20 kN/m")
+    md = read_model_description(str(fmu))
+    k = next(v for v in md.modelVariables if v.name == "spring1.k")
+    assert float(k.start) == 2e4 and k.causality == "parameter" and k.unit == "N/m"
+
+
+class Log:
+    """An FMI logger that keeps the messages (formatted by FMPy's printf proxy)."""
+
+    def __init__(self):
+        self.messages = []
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        from fmpy.logging import addLoggerProxy
+
+        addLoggerProxy(byref(self.callbacks))
+
+    def _log(self, env, name, status, category, message):
+        self.messages.append((status, message.decode()))
+
+    def text(self):
+        return "\n".join(m for _, m in self.messages)
+
+
+def slave(fmu, tmp_path, log):
+    md = read_model_description(str(fmu))
+    d = extract(str(fmu), unzipdir=str(tmp_path / "unzipped"))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=d,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
+    return s, d
+
+
+def test_issue16_bad_use_is_an_error_with_a_message(export, tmp_path):
+    """Stepping before initialisation, an unknown value reference and a missing resources
+    folder each return an error status and log why; nothing crashes the importer."""
+    fmu = export(OSCILLATOR)
+    log = Log()
+    s, d = slave(fmu, tmp_path, log)
+    s.instantiate(callbacks=log.callbacks)
+    with pytest.raises(FMICallException):
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    assert "fmi2DoStep is not allowed before fmi2EnterInitializationMode" in log.text()
+    with pytest.raises(FMICallException):
+        s.getReal([99999])
+    assert "value reference 99999 is not one of this FMU's" in log.text()
+    assert all(status == 3 for status, _ in log.messages)
+    s.freeInstance()
+
+    shutil.rmtree(Path(d) / "resources")
+    log2 = Log()
+    s2 = FMU2Slave(guid=read_model_description(str(fmu)).guid, unzipDirectory=d,
+                   modelIdentifier="Translational_Oscillator", instanceName="y")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        s2.instantiate(callbacks=log2.callbacks)
+    assert "resources folder" in log2.text() and "model.json" in log2.text()
+
+
+def test_issue16_instances_are_independent(export, tmp_path):
+    """Two instances in one process: a parameter set on one does not reach the other."""
+    fmu = export(OSCILLATOR)
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    d = extract(str(fmu), unzipdir=str(tmp_path / "u"))
+    results = []
+    for k in (1e4, 4e4):
+        s = FMU2Slave(guid=md.guid, unzipDirectory=d,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=f"k{k}")
+        s.instantiate()
+        s.setReal([vr["spring1.k"]], [k])
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        results.append(s)
+    # ω = sqrt(k/m): a quarter period of the free spring apart; step both to 10 ms
+    t, h = 0.0, 1e-3
+    for _ in range(10):
+        for s in results:
+            s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t += h
+    x = [s.getReal([vr["mass1.x"]])[0] for s in results]
+    for s in results:
+        s.terminate()
+        s.freeInstance()
+    assert abs(x[0] - x[1]) > 1e-3, x

@@ -72,11 +72,14 @@ def reference(cli, tmp_path):
 
 
 def worst(fmu_result, ref, name):
-    """Largest difference of a column over the reference's time grid (the FMU's result
-    interpolated there; both grids hold the same communication points)."""
+    """Largest difference of a column at the reference's output times (the FMU is run with
+    the same output interval, so each reference row has an FMU row at its time; no
+    interpolation, whose own error would swamp the solvers' differences)."""
     t = fmu_result["time"]
-    v = np.interp(ref["time"], t, fmu_result[name])
-    return float(np.max(np.abs(v - ref[name])))
+    k = np.clip(np.searchsorted(t, ref["time"]), 0, len(t) - 1)
+    k = np.where(np.abs(t[k - 1] - ref["time"]) < np.abs(t[k] - ref["time"]), k - 1, k)
+    assert np.max(np.abs(t[k] - ref["time"])) < 1e-9, "the output grids differ"
+    return float(np.max(np.abs(fmu_result[name][k] - ref[name])))
 
 
 def test_issue16_fmus_validate_clean(export):
@@ -92,37 +95,38 @@ def test_issue16_fmus_validate_clean(export):
 
 def test_issue16_oscillator_co_simulation_matches_simulate(export, reference):
     """Co-Simulation runs Kirchhoff's own solver between communication points, so the
-    trajectory is `kirchhoff simulate`'s up to the solver restarting at each point: within
-    a few times the model's rtol (1e-8) of the 0.5 m swing."""
+    trajectory is `kirchhoff simulate`'s up to the solver restarting at each point (every
+    0.5 ms): measured 1.6e-8 m in x (|x| ~ 0.5 m, the resonant swing ~5 mm) and 1.5e-6 m/s
+    in v (swing ~0.5 m/s), a few times the model's rtol 1e-8."""
     fmu = export(OSCILLATOR)
     ref = reference(OSCILLATOR)
-    r = simulate_fmu(str(fmu), fmi_type="CoSimulation", output_interval=1e-3,
+    r = simulate_fmu(str(fmu), fmi_type="CoSimulation", output_interval=5e-4,
                      output=["mass1.x", "mass1.v", "damper1.s_rel"])
     assert r["time"][-1] == pytest.approx(1.0)
     dx = worst(r, ref, "mass1.x")
     dv = worst(r, ref, "mass1.v")
     print(f"oscillator CS: |dx| <= {dx:.3e} m, |dv| <= {dv:.3e} m/s")
-    # amplitudes: x ~ 0.5 m (the resonant swing grows to ~1 m), v ~ 100 m/s
-    assert dx < 1e-5 and dv < 1e-3
+    assert dx < 1e-7 and dv < 1e-5
 
 
 def test_issue16_oscillator_model_exchange_matches_simulate(export, reference):
     """Model Exchange: FMPy's CVode integrates the FMU's derivatives; at rtol 1e-8 the
-    positions agree with Kirchhoff's ESDIRK to well under a millimetre."""
+    positions agree with Kirchhoff's ESDIRK34 within 2.4e-7 m measured (5e-5 of the ~5 mm
+    swing: two different integrators, each within its own error estimate)."""
     fmu = export(OSCILLATOR, "--kind", "me")
     ref = reference(OSCILLATOR)
     r = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode",
-                     relative_tolerance=1e-8, output_interval=1e-3,
+                     relative_tolerance=1e-8, output_interval=5e-4,
                      output=["mass1.x", "mass1.v"])
     dx = worst(r, ref, "mass1.x")
     print(f"oscillator ME: |dx| <= {dx:.3e} m")
-    assert dx < 1e-4
+    assert dx < 2e-6
 
 
 def test_issue16_line_matches_simulate(export, reference):
     """The R-C-R brake line (Liette 2009): the caliper pressure rises to p_max = 100 bar;
-    both interfaces follow `kirchhoff simulate` within its rtol 1e-6 of 100 bar, a few
-    hundred pascals."""
+    both interfaces follow `kirchhoff simulate` within a few times its rtol 1e-6 of 100 bar:
+    measured 12 Pa (Co-Simulation) and 31 Pa (Model Exchange, CVode)."""
     fmu = export(LINE)
     ref = reference(LINE)
     for kind in ("CoSimulation", "ModelExchange"):
@@ -131,23 +135,25 @@ def test_issue16_line_matches_simulate(export, reference):
         dp = worst(r, ref, "caliper.p")
         print(f"line {kind}: |dp| <= {dp:.3e} Pa of {ref['caliper.p'].max():.4e} Pa")
         assert r["caliper.p"][-1] == pytest.approx(1e7, rel=1e-3)
-        assert dp < 1e7 * 1e-4, kind
+        assert dp < 2e2, kind
 
 
 def test_issue16_start_values_act_as_set(export, reference):
     """Two parameters changed through FMPy's start values change the trajectory exactly as
-    `--set` does: a stiffer spring and a heavier mass move the oscillator off resonance."""
+    `--set` does: a stiffer spring and a heavier mass (ω = 115 rad/s) move the oscillator
+    off the 100 rad/s drive, 4.8 mm away from the base run; the FMU follows the `--set` run
+    within 3e-9 m measured."""
     fmu = export(OSCILLATOR)
-    flags = ["--set", "spring1.k=20000", "--set", "mass1.m=2"]
+    flags = ["--set", "spring1.k=20000", "--set", "mass1.m=1.5"]
     ref = reference(OSCILLATOR, *flags)
     base = reference(OSCILLATOR)
-    r = simulate_fmu(str(fmu), fmi_type="CoSimulation", output_interval=1e-3,
-                     start_values={"spring1.k": 2e4, "mass1.m": 2.0}, output=["mass1.x"])
+    r = simulate_fmu(str(fmu), fmi_type="CoSimulation", output_interval=5e-4,
+                     start_values={"spring1.k": 2e4, "mass1.m": 1.5}, output=["mass1.x"])
     moved = worst({"time": base["time"], "mass1.x": base["mass1.x"]}, ref, "mass1.x")
     same = worst(r, ref, "mass1.x")
     print(f"start values: |dx| <= {same:.3e} m vs the overrides, {moved:.3e} m off the base run")
-    assert moved > 0.1, "the overrides change the physics"
-    assert same < 1e-5
+    assert moved > 1e-3, "the overrides change the physics"
+    assert same < 1e-7
 
 
 def test_issue16_export_set_becomes_the_start_value(export):
@@ -212,29 +218,32 @@ def test_issue16_bad_use_is_an_error_with_a_message(export, tmp_path):
 
 
 def test_issue16_instances_are_independent(export, tmp_path):
-    """Two instances in one process: a parameter set on one does not reach the other."""
-    fmu = export(OSCILLATOR)
+    """Two instances in one process: a parameter set on one does not reach the other. The
+    mass on its spring (models/examples/mass_spring.json) released from 5 mm: with
+    k = 10 kN/m (ω = 100 rad/s) it passes 0 at t = π/200 s, with k = 40 kN/m (ω = 200 rad/s)
+    it is at −5 mm then, stepping both alternately."""
+    fmu = export("models/examples/mass_spring.json")
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     d = extract(str(fmu), unzipdir=str(tmp_path / "u"))
-    results = []
+    slaves = []
     for k in (1e4, 4e4):
         s = FMU2Slave(guid=md.guid, unzipDirectory=d,
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName=f"k{k}")
         s.instantiate()
-        s.setReal([vr["spring1.k"]], [k])
+        s.setReal([vr["k"]], [k])
         s.setupExperiment(startTime=0.0)
         s.enterInitializationMode()
         s.exitInitializationMode()
-        results.append(s)
-    # ω = sqrt(k/m): a quarter period of the free spring apart; step both to 10 ms
-    t, h = 0.0, 1e-3
+        slaves.append(s)
+    t, h = 0.0, np.pi / 200 / 10
     for _ in range(10):
-        for s in results:
+        for s in slaves:
             s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         t += h
-    x = [s.getReal([vr["mass1.x"]])[0] for s in results]
-    for s in results:
+    x = [s.getReal([vr["mass.x"]])[0] for s in slaves]
+    for s in slaves:
         s.terminate()
         s.freeInstance()
-    assert abs(x[0] - x[1]) > 1e-3, x
+    # the model's rtol 1e-8 on 5 mm, over ten solver restarts
+    assert abs(x[0]) < 1e-8 and abs(x[1] + 5e-3) < 1e-8, x

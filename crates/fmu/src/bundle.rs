@@ -48,10 +48,7 @@ pub fn guid(model_text: &str, set: &[(String, f64)]) -> String {
 
 /// The settings file's text.
 pub fn settings_json(guid: &str, set: &[(String, f64)]) -> String {
-    let set: Vec<serde_json::Value> = set
-        .iter()
-        .map(|(n, v)| serde_json::json!([n, v]))
-        .collect();
+    let set: Vec<serde_json::Value> = set.iter().map(|(n, v)| serde_json::json!([n, v])).collect();
     serde_json::to_string_pretty(&serde_json::json!({ "guid": guid, "set": set }))
         .expect("plain JSON values serialise")
 }
@@ -100,11 +97,7 @@ fn parse_settings(text: &str) -> Result<(String, Vec<(String, f64)>), FmuError> 
 }
 
 /// Flatten a model text with overrides (the exporter's and the instance's common path).
-pub fn build(
-    text: &str,
-    origin: &Path,
-    set: &[(String, f64)],
-) -> Result<(Model, Dae), FmuError> {
+pub fn build(text: &str, origin: &Path, set: &[(String, f64)]) -> Result<(Model, Dae), FmuError> {
     let model = kirchhoff_netlist::load_str(text, origin).map_err(kirchhoff_sim::SimError::from)?;
     let mut dae = kirchhoff_flatten::flatten(&model).map_err(kirchhoff_sim::SimError::from)?;
     if !set.is_empty() {
@@ -125,11 +118,7 @@ pub fn load(dir: &Path) -> Result<Loaded, FmuError> {
     let (guid, set) = parse_settings(&read(dir, SETTINGS_FILE)?)?;
     let origin: PathBuf = dir.join(MODEL_FILE);
     let (model, dae) = build(&text, &origin, &set)?;
-    Ok(Loaded {
-        guid,
-        model,
-        dae,
-    })
+    Ok(Loaded { guid, model, dae })
 }
 
 /// The folder a `file://` URI names (`file:///a/b`, `file:/a/b`, percent-escapes decoded).
@@ -174,7 +163,10 @@ mod tests {
         assert_eq!(a.len(), 38);
         assert_ne!(a, guid("{ }", &[]));
         assert_ne!(a, guid("{}", &[("k".into(), 1.0)]));
-        assert_ne!(guid("{}", &[("k".into(), 1.0)]), guid("{}", &[("k".into(), 2.0)]));
+        assert_ne!(
+            guid("{}", &[("k".into(), 1.0)]),
+            guid("{}", &[("k".into(), 2.0)])
+        );
     }
 
     /// Importers write the resources folder as file:///path, file:/path or with escapes.

@@ -53,6 +53,18 @@ fn unit_attr(dim: Option<Dimension>) -> String {
     }
 }
 
+/// The dimension of a quantity's time derivative.
+fn per_second(dim: Option<Dimension>) -> Option<Dimension> {
+    dim.map(|d| Dimension([d.0[0], d.0[1], d.0[2] - 1, d.0[3]]))
+}
+
+/// The dimension of each state's derivative, in state order.
+fn derivative_dims(ex: &Exposed) -> impl Iterator<Item = Option<Dimension>> + '_ {
+    ex.state_vr
+        .iter()
+        .map(|&vr| per_second(ex.vars[vr as usize - ex.n_params()].dim))
+}
+
 /// `<UnitDefinitions>`: each SI unit used, with its exponents of kg, m, s and K.
 fn units(out: &mut String, ex: &Exposed) {
     let mut dims: Vec<Dimension> = Vec::new();
@@ -60,7 +72,8 @@ fn units(out: &mut String, ex: &Exposed) {
         .params
         .iter()
         .map(|p| p.dim)
-        .chain(ex.vars.iter().map(|v| v.dim));
+        .chain(ex.vars.iter().map(|v| v.dim))
+        .chain(derivative_dims(ex));
     for d in all.flatten() {
         if d != Dimension::NONE && !dims.contains(&d) {
             dims.push(d);
@@ -162,7 +175,10 @@ fn variables(o: &mut String, ex: &Exposed, state_starts: &[f64]) {
         // a state's start value is where the run starts (the model's start values);
         // every other variable is calculated from the states
         let init = match v.state {
-            Some(k) => format!(" initial=\"exact\"><Real start=\"{}\"", num(state_starts[k])),
+            Some(k) => format!(
+                " initial=\"exact\"><Real start=\"{}\"",
+                num(state_starts[k])
+            ),
             None => " initial=\"calculated\"><Real".to_string(),
         };
         let _ = writeln!(
@@ -173,9 +189,8 @@ fn variables(o: &mut String, ex: &Exposed, state_starts: &[f64]) {
         );
         vr += 1;
     }
-    for &svr in &ex.state_vr {
+    for (&svr, ddim) in ex.state_vr.iter().zip(derivative_dims(ex)) {
         let v = &ex.vars[svr as usize - ex.n_params()];
-        let ddim = v.dim.map(|d| Dimension([d.0[0], d.0[1], d.0[2] - 1, d.0[3]]));
         let _ = writeln!(
             o,
             "    <ScalarVariable name=\"der({})\" valueReference=\"{vr}\" causality=\"local\" variability=\"continuous\" initial=\"calculated\"><Real derivative=\"{}\"{}/></ScalarVariable>",

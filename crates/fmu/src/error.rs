@@ -40,11 +40,11 @@ pub enum FmuError {
     #[error("FMI {version} export is not implemented yet: expected --fmi 2")]
     UnsupportedVersion { version: u8 },
     // ---- at run time, inside the FMU
-    #[error("fmuResourceLocation `{location}`: expected a file:// URI of the FMU's resources folder")]
-    ResourceUri { location: String },
     #[error(
-        "the FMU's resources folder {dir} has no {file}: the archive was not extracted whole"
+        "fmuResourceLocation `{location}`: expected a file:// URI of the FMU's resources folder"
     )]
+    ResourceUri { location: String },
+    #[error("the FMU's resources folder {dir} has no {file}: the archive was not extracted whole")]
     MissingResource { dir: PathBuf, file: &'static str },
     #[error("resources/settings.json: {message}")]
     Settings { message: String },

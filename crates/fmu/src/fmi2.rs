@@ -59,7 +59,14 @@ struct Fmu {
 
 /// Send one message to the importer's logger. The standard makes the message a printf
 /// format, so `%` is doubled.
-fn log_to(logger: Option<Logger>, env: *mut c_void, name: &CStr, status: Status, category: &str, text: &str) {
+fn log_to(
+    logger: Option<Logger>,
+    env: *mut c_void,
+    name: &CStr,
+    status: Status,
+    category: &str,
+    text: &str,
+) {
     let Some(log) = logger else { return };
     let msg = CString::new(text.replace('%', "%%").replace('\0', " ")).unwrap_or_default();
     let cat = CString::new(category).unwrap_or_default();
@@ -180,7 +187,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
 ) -> Component {
     let result = catch_unwind(|| {
         // SAFETY: the importer passes C strings and its callback table (or nulls)
-        let name = unsafe { text(instance_name) }.unwrap_or("kirchhoff").to_string();
+        let name = unsafe { text(instance_name) }
+            .unwrap_or("kirchhoff")
+            .to_string();
         let (logger, env) = if functions.is_null() {
             (None, std::ptr::null_mut())
         } else {
@@ -369,12 +378,7 @@ unsupported! {
 // ------------------------------------------------------------------ Co-Simulation
 
 #[no_mangle]
-pub extern "C" fn fmi2DoStep(
-    c: Component,
-    t: f64,
-    h: f64,
-    _no_set_prior: c_int,
-) -> Status {
+pub extern "C" fn fmi2DoStep(c: Component, t: f64, h: f64, _no_set_prior: c_int) -> Status {
     guarded(c, true, |f| f.inst.do_step(t, h).map(|_| OK))
 }
 
@@ -457,7 +461,11 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(c: Component, x: *mut f64, n: u
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: Component, x: *mut f64, n: usize) -> Status {
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: Component,
+    x: *mut f64,
+    n: usize,
+) -> Status {
     guarded(c, false, |f| {
         // SAFETY: n elements
         f.inst.nominals(unsafe { slice_mut(x, n)? }).map(|_| OK)
@@ -476,6 +484,8 @@ pub unsafe extern "C" fn fmi2GetDerivatives(c: Component, dx: *mut f64, n: usize
 pub unsafe extern "C" fn fmi2GetEventIndicators(c: Component, g: *mut f64, n: usize) -> Status {
     guarded(c, false, |f| {
         // SAFETY: n elements
-        f.inst.event_indicators(unsafe { slice_mut(g, n)? }).map(|_| OK)
+        f.inst
+            .event_indicators(unsafe { slice_mut(g, n)? })
+            .map(|_| OK)
     })
 }

@@ -176,7 +176,12 @@ impl Instance {
         self.phase = Phase::Failed;
     }
 
-    fn expect(&self, call: &'static str, ok: &[Phase], expected: &'static str) -> Result<(), FmuError> {
+    fn expect(
+        &self,
+        call: &'static str,
+        ok: &[Phase],
+        expected: &'static str,
+    ) -> Result<(), FmuError> {
         if ok.contains(&self.phase) {
             Ok(())
         } else {
@@ -324,7 +329,12 @@ impl Instance {
         let r = self.lookup(vr)?;
         self.expect(
             "fmi2GetReal",
-            &[Phase::Instantiated, Phase::Initialization, Phase::Running, Phase::Terminated],
+            &[
+                Phase::Instantiated,
+                Phase::Initialization,
+                Phase::Running,
+                Phase::Terminated,
+            ],
             "expected a live instance",
         )?;
         match r {
@@ -365,7 +375,14 @@ impl Instance {
             None => {
                 let dae = self.dae.get();
                 let modes = dae.relations_now(self.t, &self.y, &dae.p, &mut self.regs);
-                dae.rhs(self.t, &self.y, &dae.p, Some(&modes), &mut self.regs, &mut self.rhs);
+                dae.rhs(
+                    self.t,
+                    &self.y,
+                    &dae.p,
+                    Some(&modes),
+                    &mut self.regs,
+                    &mut self.rhs,
+                );
             }
         }
         Ok(())
@@ -404,8 +421,15 @@ impl Instance {
     }
 
     fn running(&self, call: &'static str) -> Result<&ModelSystem<'static>, FmuError> {
-        self.expect(call, &[Phase::Running], "expected it after fmi2ExitInitializationMode")?;
-        Ok(self.sys.as_ref().expect("a running instance has its runtime"))
+        self.expect(
+            call,
+            &[Phase::Running],
+            "expected it after fmi2ExitInitializationMode",
+        )?;
+        Ok(self
+            .sys
+            .as_ref()
+            .expect("a running instance has its runtime"))
     }
 
     // ---------------------------------------------------------------- Co-Simulation
@@ -442,8 +466,14 @@ impl Instance {
                 record_events: false,
                 ..SolverOptions::default()
             };
-            let sol = kirchhoff_solve::simulate(sys, self.y.clone(), &solver)
-                .map_err(|source| FmuError::Solve { call, t: self.t, source })?;
+            let sol =
+                kirchhoff_solve::simulate(sys, self.y.clone(), &solver).map_err(|source| {
+                    FmuError::Solve {
+                        call,
+                        t: self.t,
+                        source,
+                    }
+                })?;
             if let Some(last) = sol.states.last() {
                 self.y.copy_from_slice(last);
             }
@@ -497,14 +527,25 @@ impl Instance {
 
     pub fn nominals(&self, x: &mut [f64]) -> Result<(), FmuError> {
         let n = self.n_states();
-        self.check_len("fmi2GetNominalsOfContinuousStates", "the nominal vector", x.len(), n)?;
+        self.check_len(
+            "fmi2GetNominalsOfContinuousStates",
+            "the nominal vector",
+            x.len(),
+            n,
+        )?;
         for (o, s) in x.iter_mut().zip(&self.dae.get().states) {
             *o = s.nominal;
         }
         Ok(())
     }
 
-    fn check_len(&self, call: &'static str, what: &'static str, given: usize, expected: usize) -> Result<(), FmuError> {
+    fn check_len(
+        &self,
+        call: &'static str,
+        what: &'static str,
+        given: usize,
+        expected: usize,
+    ) -> Result<(), FmuError> {
         if given == expected {
             Ok(())
         } else {
@@ -566,11 +607,12 @@ impl Instance {
             .is_some_and(|te| te <= t + 1e-12 * (1.0 + t.abs()));
         let before = self.y.clone();
         if !fired.is_empty() || due {
-            sys.handle_event(t, &mut self.y, &fired, due).map_err(|e| FmuError::Solve {
-                call,
-                t,
-                source: SolveError::Event(e),
-            })?;
+            sys.handle_event(t, &mut self.y, &fired, due)
+                .map_err(|e| FmuError::Solve {
+                    call,
+                    t,
+                    source: SolveError::Event(e),
+                })?;
         }
         let next = sys.next_time_event(t).filter(|&te| te > t);
         self.values_fresh = false;
@@ -579,5 +621,123 @@ impl Instance {
             states_changed: before[..self.n_states()] != self.y[..self.n_states()],
             next_event_time: next,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// models/examples/mass_spring.json: 1 kg on 10 kN/m from 5 mm, x(t) = 5 mm·cos(100 t).
+    const MASS_SPRING: &str = include_str!("../../../models/examples/mass_spring.json");
+
+    fn instance() -> Instance {
+        let (model, dae) =
+            bundle::build(MASS_SPRING, Path::new("mass_spring.json"), &[]).expect("loads");
+        Instance::new(model, dae)
+    }
+
+    fn vr(inst: &Instance, name: &str) -> u32 {
+        let np = inst.exposed.n_params();
+        if let Some(k) = inst.exposed.params.iter().position(|p| p.name == name) {
+            return k as u32;
+        }
+        (np + inst
+            .exposed
+            .vars
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap()) as u32
+    }
+
+    fn initialised(inst: &mut Instance) {
+        inst.setup_experiment(None, 0.0, Some(0.2)).unwrap();
+        inst.enter_initialization().unwrap();
+        inst.exit_initialization().unwrap();
+    }
+
+    /// Co-Simulation in 1 ms communication steps follows the free vibration within the
+    /// model's rtol 1e-8 (accumulated over 100 solver restarts) of the 5 mm amplitude.
+    #[test]
+    fn issue16_co_simulation_gives_the_free_vibration() {
+        let mut inst = instance();
+        initialised(&mut inst);
+        let x = vr(&inst, "mass.x");
+        let mut worst = 0.0f64;
+        for k in 0..100 {
+            inst.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+            let t = inst.time();
+            worst = worst.max((inst.get_real(x).unwrap() - 5e-3 * (100.0 * t).cos()).abs());
+        }
+        assert!(
+            worst < 5e-8,
+            "largest deviation from 5 mm·cos(100 t): {worst:e} m"
+        );
+    }
+
+    /// Model Exchange: the derivatives are the equations of motion, x' = v and
+    /// v' = −(k/m)·x, at any state the importer sets.
+    #[test]
+    fn issue16_model_exchange_derivatives_are_the_equations_of_motion() {
+        let mut inst = instance();
+        initialised(&mut inst);
+        let names: Vec<String> = inst.dae().states[..inst.n_states()]
+            .iter()
+            .map(|s| s.name.clone())
+            .collect();
+        let (ix, iv) = (
+            names.iter().position(|n| n == "mass.x").unwrap(),
+            names.iter().position(|n| n == "mass.v").unwrap(),
+        );
+        let mut s = vec![0.0; 2];
+        s[ix] = 2e-3;
+        s[iv] = 0.3;
+        inst.set_states(&s).unwrap();
+        let mut dx = vec![0.0; 2];
+        inst.derivatives(&mut dx).unwrap();
+        assert_eq!(dx[ix], 0.3);
+        assert!((dx[iv] + 1e4 * 2e-3).abs() < 1e-12, "{}", dx[iv]);
+    }
+
+    /// A parameter set before initialisation acts as `--set`: k = 40 kN/m doubles ω, so
+    /// after π/200 s the mass is at −5 mm; once running, parameters are fixed.
+    #[test]
+    fn issue16_parameters_act_as_set_and_are_fixed_after_initialisation() {
+        let mut inst = instance();
+        let k = vr(&inst, "k");
+        inst.set_real(k, 4e4).unwrap();
+        initialised(&mut inst);
+        let h = std::f64::consts::PI / 200.0;
+        inst.do_step(0.0, h).unwrap();
+        let x = inst.get_real(vr(&inst, "mass.x")).unwrap();
+        assert!((x + 5e-3).abs() < 5e-9, "x(π/200) = {x} m");
+        let e = inst.set_real(k, 1e4).unwrap_err().to_string();
+        assert!(
+            e.contains("parameters are fixed once initialization ends"),
+            "{e}"
+        );
+    }
+
+    /// Bad use is an error naming the call and what was expected, not a panic.
+    #[test]
+    fn issue16_bad_use_names_the_call() {
+        let mut inst = instance();
+        let e = inst.do_step(0.0, 1e-3).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "fmi2DoStep is not allowed before fmi2EnterInitializationMode: expected it after fmi2ExitInitializationMode"
+        );
+        let e = inst.get_real(9999).unwrap_err().to_string();
+        assert!(
+            e.starts_with("value reference 9999 is not one of this FMU's"),
+            "{e}"
+        );
+        let e = inst
+            .set_real(vr(&inst, "mass.x"), 1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("cannot be set"), "{e}");
+        let e = inst.set_real(vr(&inst, "m"), -1.0).unwrap_err();
+        assert!(matches!(e, FmuError::Model(_)), "{e}");
     }
 }

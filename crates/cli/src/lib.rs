@@ -12,8 +12,8 @@
 pub mod diagram;
 pub mod display;
 pub mod flags;
-pub mod fuzz_entry;
 pub mod fmu;
+pub mod fuzz_entry;
 mod library;
 pub mod linear;
 mod plot;

@@ -32,6 +32,8 @@ from conftest import ROOT  # noqa: E402
 
 OSCILLATOR = "models/msl/Translational_Oscillator.json"
 LINE = "models/hydraulic/brake_line_rcr.json"
+CALIPER = "models/brakes/liette_caliper.json"
+WHIRL = "models/brakes/sinou_whirl.json"
 
 
 @pytest.fixture(scope="session")
@@ -71,21 +73,32 @@ def reference(cli, tmp_path):
     return run
 
 
-def worst(fmu_result, ref, name):
-    """Largest difference of a column at the reference's output times (the FMU is run with
-    the same output interval, so each reference row has an FMU row at its time; no
-    interpolation, whose own error would swamp the solvers' differences)."""
-    t = fmu_result["time"]
-    k = np.clip(np.searchsorted(t, ref["time"]), 0, len(t) - 1)
-    k = np.where(np.abs(t[k - 1] - ref["time"]) < np.abs(t[k] - ref["time"]), k - 1, k)
-    assert np.max(np.abs(t[k] - ref["time"])) < 1e-9, "the output grids differ"
-    return float(np.max(np.abs(fmu_result[name][k] - ref[name])))
+def on_grid(columns, dt):
+    """The rows at multiples of the output interval, without the event rows: an event
+    instant is recorded twice (left and right limits) and only where the run met it, so
+    `simulate` and an FMU run have different event rows but the same grid rows."""
+    t = columns["time"]
+    grid = np.abs(t / dt - np.round(t / dt)) < 1e-6
+    values, counts = np.unique(t, return_counts=True)
+    keep = grid & ~np.isin(t, values[counts > 1])
+    return {n: np.asarray(columns[n])[keep] for n in columns}
+
+
+def worst(fmu_result, ref, name, dt):
+    """Largest difference of a column at the common output times (no interpolation, whose
+    own error would swamp the solvers' differences)."""
+    a = on_grid({n: fmu_result[n] for n in fmu_result.dtype.names}, dt)
+    b = on_grid(ref, dt)
+    ka, kb = (np.round(x["time"] / dt).astype(int) for x in (a, b))
+    common, ia, ib = np.intersect1d(ka, kb, return_indices=True)
+    assert len(common) >= 0.99 * len(kb), "the output grids differ"
+    return float(np.max(np.abs(a[name][ia] - b[name][ib])))
 
 
 def test_issue16_fmus_validate_clean(export):
     """FMPy's validator (schema, variable names, model structure, start values, causality and
     variability, units) reports no problem for the oscillator and the hydraulic line."""
-    for model in (OSCILLATOR, LINE):
+    for model in (OSCILLATOR, LINE, CALIPER, WHIRL):
         fmu = export(model, name=Path(model).stem + ".fmu")
         assert validate_fmu(str(fmu)) == [], model
         md = read_model_description(str(fmu))
@@ -103,8 +116,8 @@ def test_issue16_oscillator_co_simulation_matches_simulate(export, reference):
     r = simulate_fmu(str(fmu), fmi_type="CoSimulation", output_interval=5e-4,
                      output=["mass1.x", "mass1.v", "damper1.s_rel"])
     assert r["time"][-1] == pytest.approx(1.0)
-    dx = worst(r, ref, "mass1.x")
-    dv = worst(r, ref, "mass1.v")
+    dx = worst(r, ref, "mass1.x", 5e-4)
+    dv = worst(r, ref, "mass1.v", 5e-4)
     print(f"oscillator CS: |dx| <= {dx:.3e} m, |dv| <= {dv:.3e} m/s")
     assert dx < 1e-7 and dv < 1e-5
 
@@ -118,7 +131,7 @@ def test_issue16_oscillator_model_exchange_matches_simulate(export, reference):
     r = simulate_fmu(str(fmu), fmi_type="ModelExchange", solver="CVode",
                      relative_tolerance=1e-8, output_interval=5e-4,
                      output=["mass1.x", "mass1.v"])
-    dx = worst(r, ref, "mass1.x")
+    dx = worst(r, ref, "mass1.x", 5e-4)
     print(f"oscillator ME: |dx| <= {dx:.3e} m")
     assert dx < 2e-6
 
@@ -132,10 +145,40 @@ def test_issue16_line_matches_simulate(export, reference):
     for kind in ("CoSimulation", "ModelExchange"):
         r = simulate_fmu(str(fmu), fmi_type=kind, relative_tolerance=1e-6,
                          output_interval=2.5e-4, output=["caliper.p"])
-        dp = worst(r, ref, "caliper.p")
+        dp = worst(r, ref, "caliper.p", 2.5e-4)
         print(f"line {kind}: |dp| <= {dp:.3e} Pa of {ref['caliper.p'].max():.4e} Pa")
         assert r["caliper.p"][-1] == pytest.approx(1e7, rel=1e-3)
         assert dp < 2e2, kind
+
+
+def test_issue16_caliper_events_match_simulate(export, reference):
+    """The liette caliper (stick-slip of the pads on the disc, the seal's hysteresis: 8
+    relations, events from the first instant): Co-Simulation handles the events inside its
+    steps with Kirchhoff's runtime, Model Exchange in FMPy's event loop. Measured against
+    `simulate` at the 1 ms grid: CS 1.0e-8 rad/s in the disc speed (range 29 rad/s) and
+    8 Pa in the chamber pressure (range 5.3 MPa); ME (CVode, rtol 1e-6) 2.9e-6 rad/s and
+    526 Pa (1e-4 of the range, where an event is located by a different integrator)."""
+    fmu = export(CALIPER)
+    ref = reference(CALIPER)
+    limits = {"CoSimulation": (1e-6, 1e2), "ModelExchange": (3e-5, 5e3)}
+    for kind, (dw, dp) in limits.items():
+        r = simulate_fmu(str(fmu), fmi_type=kind, relative_tolerance=1e-6,
+                         output_interval=1e-3, output=["rotor.w", "chamber.p"])
+        w, p = worst(r, ref, "rotor.w", 1e-3), worst(r, ref, "chamber.p", 1e-3)
+        print(f"caliper {kind}: |dw| <= {w:.3e} rad/s, |dp| <= {p:.3e} Pa")
+        assert w < dw and p < dp, kind
+
+
+def test_issue16_whirl_runs_in_both_interfaces(export, reference):
+    """The sinou whirl model (30 states, a rotating disc) starts at its steady sliding
+    state and stays there; both interfaces reproduce `simulate`'s (numerically zero)
+    displacements."""
+    fmu = export(WHIRL)
+    ref = reference(WHIRL)
+    for kind in ("CoSimulation", "ModelExchange"):
+        r = simulate_fmu(str(fmu), fmi_type=kind, output_interval=5e-4, output=["xs.x", "xr.x"])
+        assert r["time"][-1] == pytest.approx(0.05)
+        assert worst(r, ref, "xs.x", 5e-4) < 1e-12, kind
 
 
 def test_issue16_start_values_act_as_set(export, reference):
@@ -149,8 +192,8 @@ def test_issue16_start_values_act_as_set(export, reference):
     base = reference(OSCILLATOR)
     r = simulate_fmu(str(fmu), fmi_type="CoSimulation", output_interval=5e-4,
                      start_values={"spring1.k": 2e4, "mass1.m": 1.5}, output=["mass1.x"])
-    moved = worst({"time": base["time"], "mass1.x": base["mass1.x"]}, ref, "mass1.x")
-    same = worst(r, ref, "mass1.x")
+    moved = float(np.max(np.abs(base["mass1.x"] - ref["mass1.x"])))
+    same = worst(r, ref, "mass1.x", 5e-4)
     print(f"start values: |dx| <= {same:.3e} m vs the overrides, {moved:.3e} m off the base run")
     assert moved > 1e-3, "the overrides change the physics"
     assert same < 1e-7

@@ -61,7 +61,7 @@ pub fn command(args: FmuArgs) -> Result<(), CliError> {
         library: args.library.unwrap_or_else(default_library),
     };
     let r = export_fmu(&args.model, &args.out, &opts).map_err(|e| match e {
-        FmuError::Model(e) => CliError::from(e),
+        FmuError::Model(e) => CliError::from(*e),
         e => CliError::Fmu(e),
     })?;
     println!(

@@ -10,9 +10,10 @@ use thiserror::Error;
 
 #[derive(Debug, Error)]
 pub enum FmuError {
-    /// The model itself is wrong (netlist, flattening, overrides, experiment).
+    /// The model itself is wrong (netlist, flattening, overrides, experiment); boxed, as
+    /// it is large and every entry point returns this type.
     #[error("{0}")]
-    Model(#[from] SimError),
+    Model(Box<SimError>),
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,
@@ -86,4 +87,10 @@ pub enum FmuError {
         #[source]
         source: SolveError,
     },
+}
+
+impl From<SimError> for FmuError {
+    fn from(e: SimError) -> Self {
+        FmuError::Model(Box::new(e))
+    }
 }

@@ -108,7 +108,7 @@ pub fn export_fmu(
         return Err(FmuError::UnsupportedVersion { version: opts.fmi });
     }
     let text = std::fs::read_to_string(model_path).map_err(|source| {
-        FmuError::Model(kirchhoff_sim::SimError::Netlist(NetlistError::Io {
+        FmuError::from(kirchhoff_sim::SimError::Netlist(NetlistError::Io {
             file: model_path.to_path_buf(),
             source,
         }))

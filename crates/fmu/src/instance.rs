@@ -235,13 +235,16 @@ impl Instance {
             output_interval: Some(t),
             ..req.clone()
         };
-        let resolved = match t_end {
-            Some(t) => with_end(t).resolve(&self.model, dae),
-            None => req
-                .resolve(&self.model, dae)
-                .or_else(|_| with_end(1.0).resolve(&self.model, dae)),
+        // without a stop time from the importer or the model, 1 s: the run's end is the
+        // importer's to decide, and resolving needs one
+        let t_end = match t_end {
+            Some(t) => t,
+            None if self.model.experiment.t_end.is_some() => {
+                return Ok(req.resolve(&self.model, dae)?)
+            }
+            None => 1.0,
         };
-        Ok(resolved?)
+        Ok(with_end(t_end).resolve(&self.model, dae)?)
     }
 
     /// Leave initialization: start state (the model's start values with the overrides, or

@@ -121,34 +121,33 @@ fn guarded(
     }
 }
 
-/// A slice from the importer's pointer and length (empty for n = 0 whatever the pointer).
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], FmuError> {
-    if n == 0 {
-        return Ok(&[]);
-    }
-    if p.is_null() {
+/// A null pointer for a non-empty array is the importer's mistake, refused.
+fn non_null<T>(p: *const T, n: usize) -> Result<(), FmuError> {
+    if n > 0 && p.is_null() {
         return Err(FmuError::Length {
             call: "an FMI call",
             what: "a null array",
             given: 0,
             expected: n,
         });
+    }
+    Ok(())
+}
+
+/// A slice from the importer's pointer and length (empty for n = 0 whatever the pointer).
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], FmuError> {
+    non_null(p, n)?;
+    if n == 0 {
+        return Ok(&[]);
     }
     // SAFETY: the importer passes n valid elements
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
 }
 
 unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], FmuError> {
+    non_null(p, n)?;
     if n == 0 {
         return Ok(&mut []);
-    }
-    if p.is_null() {
-        return Err(FmuError::Length {
-            call: "an FMI call",
-            what: "a null array",
-            given: 0,
-            expected: n,
-        });
     }
     // SAFETY: the importer passes n writable elements
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
@@ -452,40 +451,24 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(c: Component, x: *const f64, n:
     })
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetContinuousStates(c: Component, x: *mut f64, n: usize) -> Status {
-    guarded(c, false, |f| {
-        // SAFETY: n elements
-        f.inst.get_states(unsafe { slice_mut(x, n)? }).map(|_| OK)
-    })
+/// Entry points that fill one vector of `n` reals (states, nominals, derivatives, event
+/// indicators) from the instance.
+macro_rules! vector_out {
+    ($($name:ident => $method:ident;)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(c: Component, x: *mut f64, n: usize) -> Status {
+            guarded(c, false, |f| {
+                // SAFETY: n writable elements (the importer's contract)
+                let x = unsafe { slice_mut(x, n)? };
+                f.inst.$method(x).map(|_| OK)
+            })
+        }
+    )*};
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-    c: Component,
-    x: *mut f64,
-    n: usize,
-) -> Status {
-    guarded(c, false, |f| {
-        // SAFETY: n elements
-        f.inst.nominals(unsafe { slice_mut(x, n)? }).map(|_| OK)
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetDerivatives(c: Component, dx: *mut f64, n: usize) -> Status {
-    guarded(c, false, |f| {
-        // SAFETY: n elements
-        f.inst.derivatives(unsafe { slice_mut(dx, n)? }).map(|_| OK)
-    })
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetEventIndicators(c: Component, g: *mut f64, n: usize) -> Status {
-    guarded(c, false, |f| {
-        // SAFETY: n elements
-        f.inst
-            .event_indicators(unsafe { slice_mut(g, n)? })
-            .map(|_| OK)
-    })
+vector_out! {
+    fmi2GetContinuousStates => get_states;
+    fmi2GetNominalsOfContinuousStates => nominals;
+    fmi2GetDerivatives => derivatives;
+    fmi2GetEventIndicators => event_indicators;
 }

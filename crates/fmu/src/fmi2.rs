@@ -472,3 +472,104 @@ vector_out! {
     fmi2GetDerivatives => derivatives;
     fmi2GetEventIndicators => event_indicators;
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MASS_SPRING: &str = include_str!("../../../models/examples/mass_spring.json");
+
+    /// A resources folder as the exporter writes it, in a fresh temporary folder.
+    fn resources(tag: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!(
+            "kirchhoff-fmu-{tag}-{}/resources",
+            std::process::id()
+        ));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(bundle::MODEL_FILE), MASS_SPRING).unwrap();
+        let guid = bundle::guid(MASS_SPRING, &[]);
+        std::fs::write(
+            dir.join(bundle::SETTINGS_FILE),
+            bundle::settings_json(&guid, &[]),
+        )
+        .unwrap();
+        dir
+    }
+
+    /// Through the C entry points alone: instantiate, initialise, ten 1 ms steps, read
+    /// x = 5 mm·cos(100·0.01) (the free vibration, rtol 1e-8 of the model), reset, run again
+    /// to the same value, free. (Run under valgrind for the leak check in docs/fmi.md.)
+    #[test]
+    fn issue16_c_api_runs_resets_and_frees() {
+        let dir = resources("c-api");
+        let uri = CString::new(format!("file://{}", dir.display())).unwrap();
+        let guid = CString::new(bundle::guid(MASS_SPRING, &[])).unwrap();
+        let c = unsafe {
+            fmi2Instantiate(
+                c"a".as_ptr(),
+                1,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                std::ptr::null(),
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        let inst = unsafe { &*(c as *mut Fmu) };
+        let np = inst.inst.exposed.n_params();
+        let x_vr = (np
+            + inst
+                .inst
+                .exposed
+                .vars
+                .iter()
+                .position(|v| v.name == "mass.x")
+                .unwrap()) as c_uint;
+        let run = || {
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 0.2), OK);
+            assert_eq!(fmi2EnterInitializationMode(c), OK);
+            assert_eq!(fmi2ExitInitializationMode(c), OK);
+            for k in 0..10 {
+                assert_eq!(fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1), OK);
+            }
+            let mut x = 0.0;
+            assert_eq!(unsafe { fmi2GetReal(c, &x_vr, 1, &mut x) }, OK);
+            x
+        };
+        let first = run();
+        assert!(
+            (first - 5e-3 * 1f64.cos()).abs() < 5e-9,
+            "x(10 ms) = {first} m"
+        );
+        assert_eq!(fmi2Reset(c), OK);
+        assert_eq!(run(), first, "a reset instance runs as a new one");
+        assert_eq!(fmi2Terminate(c), OK);
+        unsafe { fmi2FreeInstance(c) };
+        std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
+    }
+
+    /// A wrong GUID or a missing resources folder: no instance (NULL), no panic.
+    #[test]
+    fn issue16_instantiate_refuses_a_foreign_guid_or_missing_resources() {
+        let dir = resources("guid");
+        let uri = CString::new(format!("file://{}", dir.display())).unwrap();
+        let inst = |guid: &CStr, uri: &CStr| unsafe {
+            fmi2Instantiate(
+                c"b".as_ptr(),
+                1,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                std::ptr::null(),
+                0,
+                0,
+            )
+        };
+        assert!(inst(c"{00000000-0000-0000-0000-000000000000}", &uri).is_null());
+        let guid = CString::new(bundle::guid(MASS_SPRING, &[])).unwrap();
+        assert!(inst(&guid, c"file:///nonexistent/resources").is_null());
+        // and a null component is an error status, not a crash
+        assert_eq!(fmi2DoStep(std::ptr::null_mut(), 0.0, 1e-3, 1), ERROR);
+        std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
+    }
+}

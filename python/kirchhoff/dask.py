@@ -88,14 +88,17 @@ class Job:
         gather that meets the dead worker can see those tasks cancelled instead (Dask's
         "Couldn't gather keys ... forgotten"); such tasks are pure and are submitted again
         (with a fresh copy of the model), so a lost worker never loses part of a study."""
+        from concurrent.futures import CancelledError
+
         from distributed import wait
-        from distributed.client import FutureCancelledError
 
         for _ in range(self.RESUBMISSIONS):
             wait(self.futures)
             try:
                 return self._finish(self.client.gather(self.futures))
-            except FutureCancelledError:
+            except CancelledError:
+                # FutureCancelledError, or FuturesCancelledError for several (distributed
+                # 2026.11 raises the latter from gather): both are CancelledErrors
                 pass
             self._resubmit_cancelled()
         return self._finish(self.client.gather(self.futures))

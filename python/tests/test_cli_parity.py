@@ -56,7 +56,8 @@ def test_issue15_overrides_and_csv_match_the_cli(root, cli):
 
 def test_issue15_equilibrium_and_modes_match_the_cli(root, cli):
     """The caliper's static equilibrium and its modes there equal `equilibrium --json`
-    and `modes --json` (a mode is stable exactly when its real part is negative or 0)."""
+    and `modes --json` (a mode is stable exactly when its real part is at most the spectrum's
+    round-off, 1e-9 of its largest |λ|: the free rotor's Re λ ≈ 3e-10 is stable)."""
     m = kh.Model.load(root / LIETTE)
     eq = m.equilibrium()
     ref = json.loads(cli("equilibrium", LIETTE, "--json").stdout)
@@ -75,7 +76,9 @@ def test_issue15_equilibrium_and_modes_match_the_cli(root, cli):
     shape = modes.shapes[first["index"]]
     assert {s: {"mag": v.mag, "phase_deg": v.phase_deg} for s, v in shape.iterrows()} == first["shape"]
     assert modes.participation[first["index"]] == first["participation"]
-    assert list(t["stable"]) == list(t["re"] <= 0.0)
+    round_off = 1e-9 * float(np.hypot(t["re"], t["im"]).max())
+    assert list(t["stable"]) == list(t["re"] <= round_off)
+    assert any((t["re"] > 0) & t["stable"]), "the rotor's round-off eigenvalue counts as stable"
 
 
 def test_issue15_two_parameter_sweep_matches_the_cli_csv(root, cli, tmp_path):

@@ -507,3 +507,28 @@ fn issue18_a_volume_pumped_below_zero_absolute_pressure_stops_the_run() {
         "a run above the limit",
     );
 }
+
+/// Issue 18.15: a sweep none of whose points has an equilibrium (a constant force on a free
+/// mass accelerates it for ever, whatever its mass) fails with exit 3 and the first point's
+/// cause, instead of an empty table with exit 0.
+#[test]
+fn issue18_a_sweep_whose_points_all_fail_exits_3() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let run = kirchhoff_in(
+        root,
+        &[
+            "sweep",
+            "tests/fixtures/catalogue/no_equilibrium.json",
+            "--param",
+            "mass.m=1:2:3",
+        ],
+    );
+    assert_eq!(run.code, 3, "{}", run.stderr);
+    assert!(
+        run.stderr.contains("all 3 sweep points failed; the first:")
+            && run.stderr.contains("no static equilibrium found"),
+        "{}",
+        run.stderr
+    );
+    assert!(run.stdout.is_empty(), "{}", run.stdout);
+}

@@ -93,6 +93,9 @@ pub enum CliError {
     /// where its partial result went.
     #[error("{source}\nnote: {note}")]
     Partial { source: Box<CliError>, note: String },
+    /// No point of a sweep could be computed.
+    #[error("numerical failure: all {points} sweep points failed; the first: {first}")]
+    SweepFailed { points: usize, first: String },
     /// A run left a component's physical domain (the library's message, with the time).
     #[error("{message}")]
     PhysicalLimit { message: String },
@@ -190,7 +193,8 @@ impl CliError {
             | CliError::NonFinite { .. }
             | CliError::Analysis { .. }
             | CliError::NonFiniteOutput { .. }
-            | CliError::PhysicalLimit { .. } => 3,
+            | CliError::PhysicalLimit { .. }
+            | CliError::SweepFailed { .. } => 3,
             CliError::FlagNotApplicable { .. } => 2,
             // 128 + SIGINT, as a shell reports a process ended by Ctrl-C
             CliError::Interrupted { .. } => 130,

@@ -459,6 +459,14 @@ pub fn sweep_command(args: SweepArgs) -> Result<(), CliError> {
             failures[0]
         );
     }
+    // a sweep none of whose points could be computed has no result to give (issue 18.15)
+    let computed = lines.iter().flatten().filter(|p| p.is_ok()).count();
+    if !interrupted && computed == 0 && !failures.is_empty() {
+        return Err(CliError::SweepFailed {
+            points: failures.len(),
+            first: failures[0].to_string(),
+        });
+    }
     if interrupted {
         let done = lines.iter().map(Vec::len).sum();
         let total = ranges.iter().map(|r| r.1.len()).product();

@@ -153,6 +153,18 @@ pub fn simulate_from(
         .clone()
         .unwrap_or_else(|| sys.snapshot(0.0));
     let mut next = 0;
+    // the result up to (not including) row k, for a run stopped there
+    let rows_before = |k: usize, columns: Vec<Vec<f64>>| SimResult {
+        time: time[..k].to_vec(),
+        columns,
+        stats: stats.clone(),
+        events: events.clone(),
+        final_state: k
+            .checked_sub(1)
+            .map(|j| states[j].clone())
+            .unwrap_or_default(),
+        ..empty_result(names, dae)
+    };
     for (k, (&t, y)) in time.iter().zip(&states).enumerate() {
         let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs());
         while next < history.len()
@@ -168,18 +180,7 @@ pub fn simulate_from(
         }
         tape.eval(t, y, &current.p, Some(&current.modes), &mut regs, &mut out);
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
-            let partial = SimResult {
-                time: time[..k].to_vec(),
-                columns,
-                stats: stats.clone(),
-                events: events.clone(),
-                final_state: if k > 0 {
-                    states[k - 1].clone()
-                } else {
-                    Vec::new()
-                },
-                ..empty_result(names, dae)
-            };
+            let partial = rows_before(k, columns);
             return Err(SimError::NonFinite {
                 t,
                 message: format!("`{}` became {}", names[i], out[i]),
@@ -196,18 +197,7 @@ pub fn simulate_from(
                 &mut guard_values,
             );
             if let Some(i) = guard_values.iter().position(|v| *v < 0.0) {
-                let partial = SimResult {
-                    time: time[..k].to_vec(),
-                    columns,
-                    stats: stats.clone(),
-                    events: events.clone(),
-                    final_state: if k > 0 {
-                        states[k - 1].clone()
-                    } else {
-                        Vec::new()
-                    },
-                    ..empty_result(names, dae)
-                };
+                let partial = rows_before(k, columns);
                 let g = &dae.guards[i];
                 return Err(SimError::PhysicalLimit {
                     t,

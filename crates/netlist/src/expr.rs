@@ -793,8 +793,10 @@ impl Expr {
                             0.0
                         }
                     }
-                    Func::Min => v.iter().copied().fold(f64::INFINITY, f64::min),
-                    Func::Max => v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                    // f64::min/max as a reduction, not a fold from ±inf: min(NaN, NaN) is NaN,
+                    // as the symbolic core evaluates it, not +inf (found by tests/properties.rs)
+                    Func::Min => v.iter().copied().reduce(f64::min).unwrap_or(f64::NAN),
+                    Func::Max => v.iter().copied().reduce(f64::max).unwrap_or(f64::NAN),
                     Func::Tanh => x.tanh(),
                     Func::If | Func::Der => f64::NAN, // handled above
                 }

@@ -283,7 +283,9 @@ class Model:
         definitions. Like the CLI it checks the whole file: declared outputs and, when the
         model has ``experiment.t_end``, the experiment (a :class:`SettingError` or
         :class:`NetlistError` otherwise)."""
-        return self._m.check()
+        import json
+
+        return json.loads(self._m.check())
 
     def equations(self, raw: bool = False) -> str:
         """The text of ``kirchhoff equations`` (``raw``: only the flattened system)."""

@@ -301,31 +301,10 @@ impl Model {
     }
 
     /// The counts `kirchhoff check --json` reports.
-    fn check<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn check(&self, py: Python<'_>) -> PyResult<String> {
         let r = kirchhoff_sim::check(&self.model, &self.dae)
             .map_err(|e| PyKhError::from(e).into_pyerr(py))?;
-        let d = PyDict::new(py);
-        d.set_item("ok", true)?;
-        d.set_item("states", r.states)?;
-        d.set_item("algebraics", r.algebraics)?;
-        d.set_item("equations", r.equations)?;
-        d.set_item("index", r.index)?;
-        d.set_item("components", r.components)?;
-        d.set_item("events", r.events)?;
-        d.set_item("aliases_eliminated", r.aliases_eliminated)?;
-        d.set_item("raw_equations", r.raw_equations)?;
-        d.set_item("jacobian_nonzeros", r.jacobian_nonzeros)?;
-        let users = PyList::empty(py);
-        for u in &r.user_components {
-            let c = PyDict::new(py);
-            c.set_item("name", &u.name)?;
-            c.set_item("type", &u.type_name)?;
-            c.set_item("definition", &u.definition)?;
-            c.set_item("equations", u.equations)?;
-            users.append(c)?;
-        }
-        d.set_item("user_components", users)?;
-        Ok(d)
+        Ok(r.to_json().to_string())
     }
 
     /// The text of `kirchhoff equations` (`raw`: only the flattened system).

@@ -361,12 +361,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             let (m, dae) = load(&model)?;
             let report = kirchhoff_sim::check(&m, &dae)?;
             if json {
-                let mut value = serde_json::Map::new();
-                value.insert("ok".into(), true.into());
-                if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(&report) {
-                    value.extend(fields);
-                }
-                crate::output::outln!("{}", serde_json::Value::Object(value))?;
+                crate::output::outln!("{}", report.to_json())?;
             } else {
                 let r = &report;
                 crate::output::outln!(

@@ -169,20 +169,8 @@ pub fn command(args: OrbitArgs) -> Result<(), CliError> {
 }
 
 fn write_csv(path: &std::path::Path, r: &OrbitReport) -> Result<(), CliError> {
-    let mut s = String::from("time");
-    for n in &r.names {
-        s.push(',');
-        s.push_str(n);
-    }
-    s.push('\n');
-    for (k, t) in r.orbit.time.iter().enumerate() {
-        s.push_str(&format!("{t:e}"));
-        for c in &r.columns {
-            s.push_str(&format!(",{:e}", c[k]));
-        }
-        s.push('\n');
-    }
-    crate::output::write_file(path, s)
+    let text = crate::simulate::csv_text(&r.orbit.time, &r.names, &r.columns);
+    crate::output::write_file(path, text)
 }
 
 fn to_json(r: &OrbitReport) -> serde_json::Value {

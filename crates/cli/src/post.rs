@@ -215,9 +215,20 @@ pub fn read_result(path: &Path) -> Result<Series, CliError> {
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
-    let series = match ext.as_str() {
-        "csv" => parse_csv(&shown, &text)?,
-        "json" => parse_json(&shown, &text)?,
+    // a result that holds only part of a run (issue 18.14) is read with a warning: a CSV
+    // by its `.partial` note, JSON by its `partial` object
+    let (series, partial) = match ext.as_str() {
+        "csv" => {
+            let note = std::fs::read_to_string(crate::simulate::partial_note_path(path));
+            (
+                parse_csv(&shown, &text)?,
+                note.ok().map(|n| n.trim().to_string()),
+            )
+        }
+        "json" => {
+            let (series, message) = parse_json(&shown, &text)?;
+            (series, message.map(|m| format!("partial result: {m}")))
+        }
         _ => {
             return Err(CliError::Flag {
                 flag: "RESULT".into(),
@@ -226,27 +237,10 @@ pub fn read_result(path: &Path) -> Result<Series, CliError> {
         }
     };
     check_series(&series)?;
-    warn_if_partial(path, &text);
-    Ok(series)
-}
-
-/// A result that holds only part of a run (issue 18.14: a CSV with its `.partial` note, or
-/// JSON with a `partial` object) is read, with a warning naming where the run stopped.
-fn warn_if_partial(path: &Path, text: &str) {
-    let note = std::fs::read_to_string(crate::simulate::partial_note_path(path)).ok();
-    let json_mark = (note.is_none() && text.contains("\"partial\""))
-        .then(|| serde_json::from_str::<serde_json::Value>(text).ok())
-        .flatten()
-        .and_then(|v| {
-            v.get("partial")
-                .and_then(|p| p["message"].as_str().map(str::to_string))
-        });
-    let why = note
-        .map(|n| n.trim().to_string())
-        .or(json_mark.map(|m| format!("partial result: {m}")));
-    if let Some(why) = why {
-        eprintln!("warning: {}: {why}", path.display());
+    if let Some(why) = partial {
+        eprintln!("warning: {shown}: {why}");
     }
+    Ok(series)
 }
 
 fn format_error(path: &str, location: String, message: String) -> CliError {
@@ -358,7 +352,8 @@ fn json_numbers(path: &str, location: &str, v: &serde_json::Value) -> Result<Vec
         .collect()
 }
 
-fn parse_json(path: &str, text: &str) -> Result<Series, CliError> {
+/// The series, and the message of the `partial` object of a run that stopped early.
+fn parse_json(path: &str, text: &str) -> Result<(Series, Option<String>), CliError> {
     let root: serde_json::Value = serde_json::from_str(text).map_err(|e| {
         format_error(
             path,
@@ -410,13 +405,17 @@ fn parse_json(path: &str, text: &str) -> Result<Series, CliError> {
                 .map(str::to_string)
         })
         .collect();
-    Ok(Series {
+    let partial = root
+        .get("partial")
+        .and_then(|p| p["message"].as_str().map(str::to_string));
+    let series = Series {
         path: path.to_string(),
         time,
         names,
         columns,
         units,
-    })
+    };
+    Ok((series, partial))
 }
 
 fn check_series(s: &Series) -> Result<(), CliError> {

@@ -77,15 +77,20 @@ impl SimulateArgs {
 
 /// The CSV of `kirchhoff simulate`: a `time` column, then one per variable, full precision.
 pub fn to_csv(r: &SimResult) -> String {
+    csv_text(&r.time, &r.names, &r.columns)
+}
+
+/// A result as CSV: header `time,<name>,…`, one row per time, `{:e}` full precision.
+pub fn csv_text(time: &[f64], names: &[String], columns: &[Vec<f64>]) -> String {
     let mut s = String::from("time");
-    for n in &r.names {
+    for n in names {
         s.push(',');
         s.push_str(n);
     }
     s.push('\n');
-    for (k, t) in r.time.iter().enumerate() {
+    for (k, t) in time.iter().enumerate() {
         s.push_str(&format!("{t:e}"));
-        for c in &r.columns {
+        for c in columns {
             s.push_str(&format!(",{:e}", c[k]));
         }
         s.push('\n');

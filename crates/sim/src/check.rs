@@ -27,6 +27,19 @@ pub struct CheckReport {
     pub user_components: Vec<UserComponent>,
 }
 
+impl CheckReport {
+    /// The report as `kirchhoff check --json` prints it (and Python's `Model.check()`
+    /// returns it): `"ok": true` first, then the fields.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut doc = serde_json::Map::new();
+        doc.insert("ok".into(), true.into());
+        if let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(self) {
+            doc.extend(fields);
+        }
+        serde_json::Value::Object(doc)
+    }
+}
+
 /// An instance of a component type the model defines itself (a definition file or an
 /// inline `definitions` entry).
 #[derive(Clone, Debug, PartialEq, Serialize)]
